@@ -1,0 +1,5 @@
+import sys
+
+from flexdyn.cli import main
+
+sys.exit(main())
