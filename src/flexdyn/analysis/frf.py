@@ -1,0 +1,150 @@
+"""Frequency responses of chains, exact at every frequency (batched, no loop over omega).
+
+The response of a state variable ``w, psi, M, V`` at one station to a unit harmonic
+load at another station -- a transverse force ``F`` (``V`` input, +z) or a couple
+``C`` (``M`` input, in the sense of ``psi``) -- is obtained from two sweeps that
+meet at the output station (:func:`flexdyn.tmm.chainsweep.station_states`).
+Conventions: :mod:`flexdyn.tmm`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from flexdyn.analysis.stations import INPUT_KINDS, QUANTITIES, parse_station_quantity
+from flexdyn.errors import InputError
+from flexdyn.tmm.chainsweep import station_states
+from flexdyn.tmm.laplace import Laplace
+
+__all__ = ["frequency_response", "FrequencyResponse", "omega_grid", "UNITS"]
+
+UNITS = {("V", "w"): "m/N", ("V", "psi"): "rad/N", ("V", "M"): "N m/N", ("V", "V"): "N/N",
+         ("M", "w"): "m/(N m)", ("M", "psi"): "rad/(N m)", ("M", "M"): "N m/(N m)",
+         ("M", "V"): "N/(N m)"}
+
+
+@dataclass(frozen=True)
+class FrequencyResponse:
+    """A frequency response ``H(i omega)`` (complex), per unit input.
+
+    Attributes
+    ----------
+    omega : ndarray (n,)
+        rad/s.
+    response : ndarray (n,) complex
+    input_station, input_kind : int, str
+        Load station and kind (``V`` force, ``M`` couple).
+    output_station, output_quantity : int, str
+    units : str
+    model_name : str
+    """
+
+    omega: np.ndarray
+    response: np.ndarray
+    input_station: int
+    input_kind: str
+    output_station: int
+    output_quantity: str
+    units: str
+    model_name: str = "model"
+
+    @property
+    def magnitude(self) -> np.ndarray:
+        return np.abs(self.response)
+
+    @property
+    def phase_deg(self) -> np.ndarray:
+        return np.degrees(np.unwrap(np.angle(self.response)))
+
+    @property
+    def label(self) -> str:
+        return (f"{self.output_quantity}[{self.output_station}] / "
+                f"{self.input_kind}[{self.input_station}]")
+
+    def to_dict(self) -> dict:
+        """``{"omega": [...], "re": [...], "im": [...]}`` (non-finite values as null)."""
+        def clean(a):
+            return [float(x) if np.isfinite(x) else None for x in a]
+        return {"omega": self.omega.tolist(), "re": clean(self.response.real),
+                "im": clean(self.response.imag)}
+
+    def to_csv(self) -> str:
+        rows = ["omega_rad_s,re,im,magnitude,phase_deg"]
+        ph = self.phase_deg
+        for w, h, p in zip(self.omega, self.response, ph):
+            rows.append(f"{w:.17g},{h.real:.17g},{h.imag:.17g},{abs(h):.17g},{p:.10g}")
+        return "\n".join(rows) + "\n"
+
+    def plot(self, kind: str = "bode", **kw):
+        """Draw it: ``kind`` = ``bode``, ``nyquist`` (polar) or ``popov`` (modified polar)."""
+        from flexdyn.plotting import tmm as P
+
+        return {"bode": P.bode, "nyquist": P.nyquist, "popov": P.popov}[kind](self, **kw)
+
+
+def omega_grid(text: str, *, log: bool, what: str = "--omega") -> np.ndarray:
+    """Parse ``MIN:MAX:POINTS``."""
+    parts = str(text).split(":")
+    if len(parts) != 3:
+        raise InputError(f"expected MIN:MAX:POINTS, got {text!r}", item=what)
+    try:
+        lo, hi = float(parts[0]), float(parts[1])
+        n = int(parts[2])
+    except ValueError:
+        raise InputError(f"expected MIN:MAX:POINTS with numbers, got {text!r}", item=what) from None
+    if not (np.isfinite(lo) and np.isfinite(hi)) or lo < 0 or hi <= lo:
+        raise InputError(f"need 0 <= MIN < MAX, got {text!r}", item=what)
+    if n < 1 or n > 10_000_000:
+        raise InputError(f"POINTS must be between 1 and 10^7, got {n}", item=what)
+    if log:
+        if lo <= 0:
+            raise InputError("a logarithmic grid needs MIN > 0", item=what)
+        return np.geomspace(lo, hi, n)
+    return np.linspace(lo, hi, n)
+
+
+def frequency_response(chain, *, input: str | tuple, output: str | tuple,
+                       omega=None, s=None) -> FrequencyResponse:
+    """Frequency response of one state variable to a unit harmonic load.
+
+    Parameters
+    ----------
+    chain : Chain
+    input : str or (int, str)
+        ``"STATION:V"`` (force) or ``"STATION:M"`` (couple); station ``0..n``,
+        ``left`` or ``right``.
+    output : str or (int, str)
+        ``"STATION:w|psi|M|V"``.
+    omega : array_like, optional
+        Frequencies (rad/s); ``s = i omega``.
+    s : array_like, optional
+        Complex Laplace values instead of ``omega`` (the result is then ``H(s)``).
+
+    Returns
+    -------
+    FrequencyResponse
+    """
+    i_st, i_kind = (parse_station_quantity(input, chain, allowed=INPUT_KINDS, what="--input")
+                    if isinstance(input, str) else input)
+    o_st, o_q = (parse_station_quantity(output, chain, allowed=QUANTITIES, what="--output")
+                 if isinstance(output, str) else output)
+    if (omega is None) == (s is None):
+        raise InputError("give exactly one of omega and s", item="frequency_response")
+    if omega is not None:
+        omega = np.atleast_1d(np.asarray(omega, dtype=float))
+        lap = Laplace.from_omega(omega) if not chain.damped else Laplace.from_s(1j * omega)
+        axis = omega
+    else:
+        lap = Laplace.from_s(s)
+        axis = lap.s
+    f = np.zeros((lap.n, 2, 1), dtype=lap.dtype)
+    f[:, 0 if i_kind == "V" else 1, 0] = 1.0
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        u, p = station_states(chain, lap, loads={i_st: f}, nrhs=1, stations=[o_st])[o_st]
+    comp = {"w": (u, 0), "psi": (u, 1), "V": (p, 0), "M": (p, 1)}[o_q]
+    h = comp[0][:, comp[1], 0].astype(complex)
+    return FrequencyResponse(omega=np.asarray(axis), response=h, input_station=i_st,
+                             input_kind=i_kind, output_station=o_st, output_quantity=o_q,
+                             units=UNITS[(i_kind, o_q)], model_name=chain.name)

@@ -1,0 +1,108 @@
+"""Model files: YAML (safe loading, SI units) -> validated :class:`Chain`.
+
+Errors are one line naming the file, the element (``elements[i]``, 0-based list
+index, with its type) and the field, e.g.::
+
+    arm.yaml: elements[2] (beam): field 'EI': must be > 0 (got -1.0)
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from pydantic import ValidationError
+
+from flexdyn.errors import ModelError
+from flexdyn.io.yamlio import load_yaml
+from flexdyn.model import elements as E
+from flexdyn.model.chain import Chain
+from flexdyn.model.schema import ModelFile, validation_error_to_model_error
+from flexdyn.model.sections import Circle, Material, Rectangle, Tube, section_properties
+
+__all__ = ["load_model", "chain_from_dict", "element_from_spec"]
+
+
+def _section(spec):
+    if spec.shape == "circle":
+        return Circle(radius=spec.radius)
+    if spec.shape == "rectangle":
+        return Rectangle(width=spec.width, height=spec.height)
+    return Tube(outer_radius=spec.outer_radius, wall=spec.wall)
+
+
+def element_from_spec(spec) -> E.Element:
+    """Build the element object for one validated element spec."""
+    t = spec.type
+    if t in ("beam", "timoshenko_beam"):
+        damping = dict(kelvin_voigt=spec.kelvin_voigt, damping_per_length=spec.damping_per_length)
+        if spec.section is not None:
+            section = _section(spec.section)
+            material = Material(E=spec.material.E, G=spec.material.G,
+                                density=spec.material.density)
+            if t == "beam":
+                return E.Beam.from_section(length=spec.length, section=section,
+                                           material=material, **damping)
+            p = section_properties(section, material)
+            k = spec.shear_coefficient or p.shear_coefficient
+            return E.TimoshenkoBeam(length=spec.length, EI=p.EI,
+                                    kGA=k * material.G * section.area,
+                                    mass_per_length=p.mass_per_length,
+                                    rotary_inertia_per_length=(
+                                        spec.rotary_inertia_per_length
+                                        if spec.rotary_inertia_per_length is not None
+                                        else p.rotary_inertia_per_length),
+                                    **damping)
+        if t == "beam":
+            return E.Beam(length=spec.length, EI=spec.EI, mass_per_length=spec.mass_per_length,
+                          **damping)
+        return E.TimoshenkoBeam(length=spec.length, EI=spec.EI, kGA=spec.kGA,
+                                mass_per_length=spec.mass_per_length,
+                                rotary_inertia_per_length=spec.rotary_inertia_per_length or 0.0,
+                                **damping)
+    if t == "mass":
+        return E.PointMass(mass=spec.mass, inertia=spec.inertia)
+    if t == "rigid_body":
+        return E.RigidBody(mass=spec.mass, inertia_cg=spec.inertia_cg, length=spec.length,
+                           cg=spec.cg)
+    if t == "ground_spring":
+        return E.GroundSpring(k=spec.k, k_rot=spec.k_rot, c=spec.c, c_rot=spec.c_rot)
+    if t == "hinge":
+        return E.Hinge(k_rot=spec.k_rot)
+    if t == "pin":
+        return E.Pin()
+    if t == "support":
+        return E.Support()
+    raise ModelError(f"unknown element type {t!r}")  # pragma: no cover - schema prevents
+
+
+def chain_from_dict(data, *, source: str | None = None) -> Chain:
+    """Validate a parsed model file (a dict) and build the :class:`Chain`."""
+    if not isinstance(data, dict):
+        raise ModelError(f"the model file must be a mapping (got {type(data).__name__})",
+                         source=source)
+    try:
+        spec = ModelFile.model_validate(data)
+    except ValidationError as exc:
+        raise validation_error_to_model_error(exc, data, source=source) from None
+    elements = []
+    for i, es in enumerate(spec.elements):
+        try:
+            elements.append(element_from_spec(es))
+        except ModelError as exc:
+            raise ModelError(exc.message, source=source, item=f"elements[{i}] ({es.type})",
+                             field=exc.field) from None
+    analyses = spec.analyses.model_dump(exclude_none=True) if spec.analyses else None
+    return Chain(elements=elements, left=spec.boundary.left, right=spec.boundary.right,
+                 name=spec.name, source=source, analyses=analyses)
+
+
+def load_model(path: str | Path) -> Chain:
+    """Read a model file (YAML) into a validated :class:`Chain`.
+
+    Raises
+    ------
+    ModelError
+        One line naming the file, the element and the field.
+    """
+    data = load_yaml(path)
+    return chain_from_dict(data, source=str(path))

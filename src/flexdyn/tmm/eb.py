@@ -1,0 +1,198 @@
+r"""Exact Euler-Bernoulli member: exponent-scaled dynamic stiffness and clamped count.
+
+For a uniform member of length ``L``, ``EI w'''' + rhoA s^2 w = 0``. With
+``mu = lambda^4 = -rhoA s^2 L^4 / EI`` and ``c, s, C, S = cos, sin, cosh, sinh`` of
+``lambda``, the dynamic stiffness (forces ``[-V_a, -M_a, V_b, M_b]`` on
+``[w_a, psi_a, w_b, psi_b]``, see :mod:`flexdyn.tmm`) is, with
+``delta = 1 - c C`` (Banerjee 1997; Williams & Wittrick 1970)::
+
+    D11 = D33 =  EI/L^3 lambda^3 (cS + sC) / delta
+    D12 = -D34 = EI/L^2 lambda^2 sS / delta
+    D13 =       -EI/L^3 lambda^3 (S + s) / delta
+    D14 = -D23 = EI/L^2 lambda^2 (C - c) / delta
+    D22 = D44 =  EI/L   lambda (sC - cS) / delta
+    D24 =        EI/L   lambda (S - s) / delta
+
+which tends to the static stiffness ``EI/L^3 [[12, 6L, -12, 6L], ...]`` as
+``lambda -> 0``.
+
+Numerics. Two regimes, both with full relative accuracy:
+
+* ``|lambda| <= 1.5``: every entry is a ratio of power series in ``mu`` (no
+  cancellation, no branch of the fourth root needed).
+* ``|lambda| > 1.5``: ``lambda`` is the fourth root with ``|arg| <= pi/4`` and every
+  numerator and ``delta`` is multiplied by ``2 e^{-lambda} e^{-|Im lambda|}``, so
+  nothing overflows for any length or frequency (the plain product of transfer
+  matrices loses every digit past about the tenth cantilever mode).
+
+The clamped-clamped count (number of clamped-clamped natural frequencies below
+``omega``) is ``J0 = j - (1 - (-1)^j sgn(1 - cos(lambda) cosh(lambda))) / 2`` with
+``j = floor(lambda / pi)`` (Williams & Wittrick 1970, the "J0" of their algorithm).
+"""
+
+from __future__ import annotations
+
+from math import factorial
+
+import numpy as np
+
+from flexdyn.tmm.small import empty
+
+__all__ = ["eb_stiffness_normalized", "eb_dynamic_stiffness", "eb_clamped_count",
+           "eb_clamped_frequency_bound"]
+
+_NTERMS = 10
+_SERIES_LIMIT = 1.5  # |lambda| below which power series are used
+
+
+def _coef(f):
+    return np.array([f(k) for k in range(_NTERMS)], dtype=float)
+
+
+# Power-series coefficients in mu = lambda^4 (each numerator divided by its lowest
+# power of lambda so that all are series in mu):
+_DELTA = _coef(lambda k: -((-4.0) ** (k + 1)) / factorial(4 * k + 4))          # delta / mu
+_CS_P_SC = _coef(lambda k: (-1) ** k * 2.0 ** (2 * k + 1) / factorial(4 * k + 1))  # /lambda
+_SC_M_CS = _coef(lambda k: (-1) ** k * 2.0 ** (2 * k + 2) / factorial(4 * k + 3))  # /lambda^3
+_S_S = _coef(lambda k: (-1) ** k * 2.0 ** (2 * k + 1) / factorial(4 * k + 2))      # /lambda^2
+_SH_P_S = _coef(lambda k: 2.0 / factorial(4 * k + 1))                               # /lambda
+_SH_M_S = _coef(lambda k: 2.0 / factorial(4 * k + 3))                               # /lambda^3
+_CH_M_C = _coef(lambda k: 2.0 / factorial(4 * k + 2))                               # /lambda^2
+
+
+def _poly(coef, mu):
+    out = np.zeros_like(mu)
+    for c in coef[::-1]:
+        out = out * mu + c
+    return out
+
+
+def eb_stiffness_normalized(mu):
+    """Dimensionless entries ``(d11, d12, d13, d14, d22, d24)`` for ``mu = lambda^4``.
+
+    ``D11 = EI/L^3 d11``, ``D12 = EI/L^2 d12``, ``D13 = EI/L^3 d13``,
+    ``D14 = EI/L^2 d14``, ``D22 = EI/L d22``, ``D24 = EI/L d24``.
+
+    Parameters
+    ----------
+    mu : ndarray (real or complex)
+        ``-rhoA s^2 L^4 / EI``; positive real for undamped harmonic motion.
+    """
+    mu = np.asarray(mu)
+    real = not np.iscomplexobj(mu)
+    if real:
+        out_dtype = np.float64
+    else:
+        out_dtype = np.complex128
+    d = [np.empty(mu.shape, dtype=out_dtype) for _ in range(6)]
+    small = np.abs(mu) <= _SERIES_LIMIT**4
+    all_small, any_small = bool(np.all(small)), bool(np.any(small))
+    if all_small:
+        small = Ellipsis
+    if any_small:
+        m = mu[small]
+        den = _poly(_DELTA, m)                                   # delta / mu
+        d[0][small] = _poly(_CS_P_SC, m) / den                    # lambda^4 (.)/delta
+        d[1][small] = _poly(_S_S, m) / den
+        d[2][small] = -_poly(_SH_P_S, m) / den
+        d[3][small] = _poly(_CH_M_C, m) / den
+        d[4][small] = _poly(_SC_M_CS, m) / den
+        d[5][small] = _poly(_SH_M_S, m) / den
+    if not all_small:
+        big = Ellipsis if not any_small else ~small
+        m = mu[big]
+        if real and np.any(m < 0):
+            lam = (m.astype(complex)) ** 0.25
+        else:
+            lam = m ** 0.25  # principal root: |arg lambda| <= pi/4
+        lam = lam if not real or np.iscomplexobj(lam) else lam
+        E = np.exp(-lam)
+        E2 = E * E
+        if np.iscomplexobj(lam):
+            tau = np.exp(-np.abs(lam.imag))
+        else:
+            tau = np.ones_like(lam)
+        ct = np.cos(lam) * tau
+        st = np.sin(lam) * tau
+        den = 2.0 * E * tau - ct * (1.0 + E2)
+        one_p, one_m = 1.0 + E2, 1.0 - E2
+        l1, l2, l3 = lam, lam * lam, lam * lam * lam
+        vals = (
+            l3 * (ct * one_m + st * one_p) / den,
+            l2 * (st * one_m) / den,
+            -l3 * (one_m * tau + 2.0 * E * st) / den,
+            l2 * (one_p * tau - 2.0 * E * ct) / den,
+            l1 * (st * one_p - ct * one_m) / den,
+            l1 * (one_m * tau - 2.0 * E * st) / den,
+        )
+        for k in range(6):
+            v = vals[k]
+            d[k][big] = v.real if (real and np.iscomplexobj(v)) else v
+    return tuple(d)
+
+
+def eb_dynamic_stiffness(*, EI, mass_term, length):
+    """Batched exact dynamic stiffness of Euler-Bernoulli members.
+
+    Parameters
+    ----------
+    EI : array_like
+        Bending stiffness; may be complex and frequency dependent (Kelvin-Voigt
+        ``EI (1 + eta s)``).
+    mass_term : array_like
+        ``rhoA s^2`` (plus ``c s`` for viscous damping per length); real
+        ``-rhoA omega^2`` on the undamped path.
+    length : array_like
+        Member length.
+    All three broadcast to the output batch shape.
+
+    Returns
+    -------
+    ndarray, shape ``broadcast(EI, rhoA, length, s2).shape + (4, 4)``
+        Symmetric dynamic stiffness, real when all inputs are real.
+    """
+    EI = np.asarray(EI)
+    L = np.asarray(length, dtype=float)
+    mu = -np.asarray(mass_term) * L**4 / EI
+    d11, d12, d13, d14, d22, d24 = eb_stiffness_normalized(mu)
+    k3, k2, k1 = EI / L**3, EI / L**2, EI / L
+    shape = mu.shape
+    D = empty(shape + (4, 4), np.result_type(d11, k1))
+    a, b, c, e, f, g = k3 * d11, k2 * d12, k3 * d13, k2 * d14, k1 * d22, k1 * d24
+    D[..., 0, 0] = a
+    D[..., 0, 1] = b
+    D[..., 0, 2] = c
+    D[..., 0, 3] = e
+    D[..., 1, 1] = f
+    D[..., 1, 2] = -e
+    D[..., 1, 3] = g
+    D[..., 2, 2] = a
+    D[..., 2, 3] = -b
+    D[..., 3, 3] = f
+    for i in range(4):
+        for j in range(i):
+            D[..., i, j] = D[..., j, i]
+    return D
+
+
+def eb_clamped_count(*, EI, rhoA, length, omega):
+    """Number of clamped-clamped natural frequencies strictly below ``omega``.
+
+    ``J0 = j - (1 - (-1)^j sgn(1 - cos(lambda) cosh(lambda)))/2``, ``j = floor(lambda/pi)``,
+    ``lambda = L (rhoA omega^2 / EI)^(1/4)`` (Williams & Wittrick 1970). The sign is
+    evaluated in the exponent-scaled form ``2 e^-lambda - cos(lambda)(1 + e^-2lambda)``.
+    """
+    lam = np.asarray(length, dtype=float) * (np.asarray(rhoA) * np.asarray(omega, dtype=float) ** 2
+                                             / np.asarray(EI)) ** 0.25
+    lam = np.asarray(lam, dtype=float)
+    j = np.floor(lam / np.pi).astype(np.int64)
+    E = np.exp(-lam)
+    sgn = np.sign(2.0 * E - np.cos(lam) * (1.0 + E * E))
+    parity = np.where(j % 2 == 0, 1.0, -1.0)
+    return (j - (1.0 - parity * sgn) / 2.0).astype(np.int64)
+
+
+def eb_clamped_frequency_bound(*, EI, rhoA, length):
+    """First clamped-clamped natural frequency ``(4.730040744862704 / L)^2 sqrt(EI/rhoA)``."""
+    return (4.730040744862704 / np.asarray(length, dtype=float)) ** 2 * np.sqrt(
+        np.asarray(EI) / np.asarray(rhoA))
