@@ -17,26 +17,31 @@ from __future__ import annotations
 import numpy as np
 
 from flexdyn.tmm.laplace import Laplace
+from flexdyn.tmm.small import cmul, mul
 from flexdyn.tmm.sweep import Q_MIRROR, SweepState
 
-__all__ = ["sweep_to", "count_below", "characteristic", "station_states"]
+__all__ = ["sweep_to", "count_below", "characteristic", "station_states", "solve",
+           "meeting_split"]
 
 
 def sweep_to(chain, lap: Laplace, *, stop: int | None = None, count: bool = False,
-             loads: dict | None = None, nrhs: int = 0, record: bool = False):
+             loads: dict | None = None, nrhs: int = 0, record: bool = False,
+             ops: bool = False):
     """Sweep from the left end through elements ``1..stop`` (all if ``None``).
 
     Returns the state at station ``stop`` (before its own load), or with ``record``
-    the list of states at stations ``0..stop``.
+    the list of states at stations ``0..stop``. With ``ops`` the state keeps its
+    eliminations for :meth:`SweepState.back_substitute`.
     """
     n = chain.n_elements
     stop = n if stop is None else stop
-    state = SweepState(lap, chain.left, count=count, nrhs=nrhs)
+    state = SweepState(lap, chain.left, count=count, nrhs=nrhs, record=ops)
     states = []
     for k in range(0, stop + 1):
         if k > 0:
             state.element_index = k - 1
             chain.elements[k - 1].sweep(state, lap)
+        state.mark(k)
         if record:
             states.append(state.copy())
         if loads and k in loads and k < stop:
@@ -48,7 +53,8 @@ _GOLDEN = 0.3819660112501051
 
 
 def meeting_split(chain):
-    """The chain with its longest member split at the golden section, and the new node.
+    """The chain with its longest member split at the golden section, the new node,
+    and the map from the original stations to the split chain's stations.
 
     Sweeps from both ends meet at that interior node. Ending a sweep at a free or
     clamped *end* instead would make the last pivot the end's condensed stiffness,
@@ -60,18 +66,18 @@ def meeting_split(chain):
     for i, el in enumerate(chain.elements):
         if hasattr(el, "split") and el.length > best:
             best, where = el.length, i
+    n = chain.n_elements
     if where is None:
-        return chain, max(1, chain.n_elements // 2)
+        return chain, max(1, n // 2), np.arange(n + 1)
     elements = list(chain.elements)
     elements[where:where + 1] = list(elements[where].split(_GOLDEN))
-    return chain.with_elements(elements), where + 1
+    smap = np.arange(n + 1)
+    smap[where + 1:] += 1
+    return chain.with_elements(elements), where + 1, smap
 
 
-def _meet(chain, lap, *, count):
-    split, m = meeting_split(chain)
-    n = split.n_elements
-    left = sweep_to(split, lap, stop=m, count=count)
-    right = sweep_to(split.mirrored(), lap, stop=n - m, count=count)
+def _intersection(left, right):
+    """Coordinates of the meeting station seen from both sides: u = GL AL x = GR AR x."""
     GL, GR = left.G, Q_MIRROR @ right.G
     nL = GL.shape[1]
     Mt = np.hstack([GL, -GR])
@@ -80,7 +86,15 @@ def _meet(chain, lap, *, count):
         N = vt[int(np.sum(sv > 1e-12)):].T
     else:
         N = np.zeros((0, 0))
-    AL, AR = N[:nL], N[nL:]
+    return N[:nL], N[nL:]
+
+
+def _meet(chain, lap, *, count):
+    split, m, _ = meeting_split(chain)
+    n = split.n_elements
+    left = sweep_to(split, lap, stop=m, count=count)
+    right = sweep_to(split.mirrored(), lap, stop=n - m, count=count)
+    AL, AR = _intersection(left, right)
     final = AL.T @ left.K @ AL + AR.T @ right.K @ AR
     total = left.copy()
     total.count = left.count + right.count if count else None
@@ -223,3 +237,145 @@ def station_states(chain, lap: Laplace, *, loads: dict | None, nrhs: int, statio
     for j in stations:
         out[j] = _combine(lefts[j], rights[n - j], loads.get(j) if loads else None, nrhs, j, n)
     return out
+
+
+# --------------------------------------------------------------------------- solve
+def _member_end_forces(el, lap, ua, ub):
+    """Internal forces [V, M] at both ends of a member from its end displacements."""
+    D = el.dynamic_stiffness(lap)
+    pa = mul(D[:, 0:2, 0:2], ua) + mul(D[:, 0:2, 2:4], ub)    # applied at a = -internal
+    pb = mul(D[:, 2:4, 0:2], ua) + mul(D[:, 2:4, 2:4], ub)    # applied at b = +internal
+    return -pa, pb
+
+
+def _transfer_forces(el, lap, u_before, f_after_load):
+    """Forces after a point element / rigid body / hinge from the state before it."""
+    T = el.transfer(lap)
+    # state order [w, psi, M, V]; f = [V, M]
+    z = np.concatenate([u_before, f_after_load[:, 1:2], f_after_load[:, 0:1]], axis=1)
+    zb = mul(T, z)
+    return np.concatenate([zb[:, 3:4], zb[:, 2:3]], axis=1)
+
+
+def _station_forces(chain, lap, u, loads, nrhs):
+    """Internal [V, M] at every station (left side of each junction; inside at station 0)."""
+    from flexdyn.model.elements import Member, Pin, Support
+
+    n = chain.n_elements
+    ns = lap.n
+    zero = np.zeros((ns, 2, nrhs), dtype=u[0].dtype)
+    load = {k: (loads[k] if loads and k in loads else zero) for k in range(n + 1)}
+    f = [None] * (n + 1)        # left side of junction k
+    for k, el in enumerate(chain.elements, start=1):
+        if isinstance(el, Member):
+            fa, fb = _member_end_forces(el, lap, u[k - 1], u[k])
+            f[k] = fb
+            if f[k - 1] is None:
+                f[k - 1] = fa + load[k - 1]
+    # boundary ends without members next to them
+    if f[0] is None and chain.left == "free":
+        f[0] = load[0].copy()
+    # propagate through the other elements, both ways, until nothing changes
+    changed = True
+    while changed:
+        changed = False
+        for k, el in enumerate(chain.elements, start=1):
+            if isinstance(el, (Member, Support)):
+                continue
+            if f[k] is None and f[k - 1] is not None:
+                after = f[k - 1] - load[k - 1]
+                f[k] = after if isinstance(el, Pin) else _transfer_forces(el, lap, u[k - 1], after)
+                changed = True
+            elif f[k - 1] is None and f[k] is not None:
+                if isinstance(el, Pin):
+                    f[k - 1] = f[k] + load[k - 1]
+                else:
+                    Tinv = np.linalg.inv(el.transfer(lap))
+                    z = np.concatenate([u[k], f[k][:, 1:2], f[k][:, 0:1]], axis=1)
+                    za = mul(Tinv, z)
+                    f[k - 1] = np.concatenate([za[:, 3:4], za[:, 2:3]], axis=1) + load[k - 1]
+                changed = True
+        if f[n] is None and chain.right == "free" and not changed:
+            f[n] = load[n].copy()      # right free end: internal force equals the load
+            changed = True
+        if f[0] is None and chain.left == "free" and not changed:
+            f[0] = load[0].copy()
+            changed = True
+    nan = np.full((ns, 2, nrhs), np.nan, dtype=u[0].dtype)
+    out = [x if x is not None else nan for x in f]
+    # components fixed by the boundary conditions are exact: use them
+    known = {"free": (0, 1), "pinned": (1,), "sliding": (0,), "clamped": ()}
+    for station, side in ((0, chain.left), (n, chain.right)):
+        for comp in known[side]:
+            out[station] = out[station].copy()
+            out[station][:, comp] = load[station][:, comp] if station == n else 0.0
+    out[0] = out[0] - load[0]            # station 0 reports the inside state
+    return out
+
+
+def solve(chain, lap: Laplace, *, loads: dict | None, nrhs: int, modes: int = 0):
+    """Exact displacements and forces at every station of the chain.
+
+    Two sweeps from the ends meet at an interior node (:func:`meeting_split`); the
+    solution there is propagated back along both sweeps (block back-substitution).
+
+    Parameters
+    ----------
+    chain : Chain
+    lap : Laplace
+    loads : dict {station: ndarray (n_s, 2, nrhs)} or None
+        Generalized forces ``[F, C]``.
+    nrhs : int
+        Number of load cases.
+    modes : int
+        If positive, solve the *homogeneous* problem instead (single ``s``): the
+        ``modes`` null vectors of the meeting block (mode shapes at an eigenvalue).
+
+    Returns
+    -------
+    u, f : lists over stations ``0..n`` of ndarrays ``(n_s, 2, nrhs)``
+        ``[w, psi]`` and ``[V, M]`` (conventions of the module docstring).
+    """
+    split, m, smap = meeting_split(chain)
+    n_split = split.n_elements
+    sloads = {int(smap[k]): v for k, v in loads.items()} if loads else None
+    mloads = _mirror_loads(sloads, n_split)
+    nr = modes if modes else nrhs
+    left = sweep_to(split, lap, stop=m, loads=sloads, nrhs=nrhs if not modes else 0, ops=True)
+    right = sweep_to(split.mirrored(), lap, stop=n_split - m, loads=mloads,
+                     nrhs=nrhs if not modes else 0, ops=True)
+    AL, AR = _intersection(left, right)
+    Kw = AL.T @ left.K @ AL + AR.T @ right.K @ AR
+    mw = Kw.shape[-1]
+    if modes:
+        if mw < modes:
+            raise ValueError("the meeting node cannot represent the requested modes")
+        if lap.real:
+            vals, vecs = np.linalg.eigh(0.5 * (Kw + np.swapaxes(Kw, -1, -2)))
+            order = np.argsort(np.abs(vals), axis=-1)[:, :modes]
+            x = np.take_along_axis(vecs, order[:, None, :], axis=2)
+        else:
+            _, _, vh = np.linalg.svd(Kw)
+            x = np.conj(np.swapaxes(vh[:, -modes:, :], -1, -2))
+    else:
+        ns = lap.n
+        dtype = np.result_type(left.K, right.K)
+        rL = left.r if left.r is not None else np.zeros((ns, AL.shape[0], nrhs), dtype)
+        rR = right.r if right.r is not None else np.zeros((ns, AR.shape[0], nrhs), dtype)
+        fj = sloads.get(m) if sloads else None
+        W = left.G @ AL
+        rw = AL.T @ rL + AR.T @ rR
+        if fj is not None:
+            rw = rw + W.T @ fj
+        x = np.linalg.solve(Kw, rw) if mw else np.zeros((lap.n, 0, nrhs), dtype)
+    uL = left.back_substitute(AL @ x)
+    uR = right.back_substitute(AR @ x)
+    u_split = [None] * (n_split + 1)
+    for k, val in uL.items():
+        u_split[k] = val
+    for k, val in uR.items():
+        u_split[n_split - k] = cmul(Q_MIRROR, val)
+    f_split = _station_forces(split, lap, u_split, None if modes else sloads, nr)
+    u = [u_split[int(smap[k])] for k in range(chain.n_stations)]
+    f = [f_split[int(smap[k])] for k in range(chain.n_stations)]
+    return u, f

@@ -98,7 +98,8 @@ class SweepState:
         Sign (real path) or unit complex phase of that determinant.
     """
 
-    def __init__(self, lap: Laplace, boundary: str, *, count: bool = False, nrhs: int = 0):
+    def __init__(self, lap: Laplace, boundary: str, *, count: bool = False, nrhs: int = 0,
+                 record: bool = False):
         if count and not lap.real:
             raise ValueError("the Wittrick-Williams count needs the undamped real path")
         self.lap = lap
@@ -112,6 +113,18 @@ class SweepState:
         self.logdet = np.zeros(n)
         self.phase = np.ones(n, dtype=self.dtype)
         self.element_index = 0  # set by the caller, for messages
+        # With ``record``, the eliminations are kept for back-substitution:
+        #   ("T", T)              q_old = T q_new
+        #   ("E", Pi, Kzp, rz)    q_old = [q_new; Pi (rz - Kzp q_new)]
+        #   ("X", nq)             q_old = q_new[:nq]
+        #   ("M", Pi, C, rq)      q_old = Pi (rq - C u_new)
+        #   ("S", k, G)           station k: u_k = G q
+        self.ops = [] if record else None
+
+    def mark(self, station: int):
+        """Record that the current coordinates describe ``station`` (for back-substitution)."""
+        if self.ops is not None:
+            self.ops.append(("S", station, self.G.copy()))
 
     # ------------------------------------------------------------------ helpers
     def copy(self) -> "SweepState":
@@ -154,6 +167,8 @@ class SweepState:
         if self.r is not None:
             self.r = cmul(T.T, self.r)
         self.G = self.G @ T
+        if self.ops is not None:
+            self.ops.append(("T", T))
 
     def _eliminate_trailing(self, keep: int):
         """Eliminate coordinates ``q[keep:]`` (after a change of basis)."""
@@ -162,6 +177,9 @@ class SweepState:
         Kzz = K[:, keep:, keep:]
         Pi = self._pivot(Kzz)
         X = mul(Kpz, Pi)
+        if self.ops is not None:
+            rz = self.r[:, keep:] if self.r is not None else None
+            self.ops.append(("E", Pi, K[:, keep:, :keep], rz))
         self.K = Kpp - mul(X, tr(Kpz))
         if self.r is not None:
             self.r = self.r[:, :keep] - mul(X, self.r[:, keep:])
@@ -225,6 +243,8 @@ class SweepState:
         G[0, :nq] = self.G[0]
         G[1, nq] = 1.0
         self.G = G
+        if self.ops is not None:
+            self.ops.append(("X", nq))
         self._reduce()
 
     def member(self, D, J0=None):
@@ -234,6 +254,8 @@ class SweepState:
         Dbb = D[:, 2:4, 2:4]
         self.add_count(J0)
         if self.nq == 0:
+            if self.ops is not None:
+                self.ops.append(("X", 0))
             self.K = Dbb
             if self.r is not None:
                 self.r = zeros((D.shape[0], 2, self.r.shape[2]), self.r.dtype)
@@ -246,10 +268,34 @@ class SweepState:
                 C = cmul(G.T, Dab)             # (n, nq, 2)
             Pi = self._pivot(P)
             X = mul(tr(C), Pi)                 # (n, 2, nq)
+            if self.ops is not None:
+                self.ops.append(("M", Pi, C, self.r))
             self.K = Dbb - mul(X, C)
             if self.r is not None:
                 self.r = -mul(X, self.r)
         self.G = np.eye(2)
+
+    def back_substitute(self, q):
+        """Given the coordinates ``q`` (n, nq, nrhs) at the current station, recover the
+        displacements ``u = [w, psi]`` at every marked station: ``{station: u}``."""
+        out = {}
+        for op in reversed(self.ops):
+            kind = op[0]
+            if kind == "S":
+                out[op[1]] = cmul(op[2], q)
+            elif kind == "T":
+                q = cmul(op[1], q)
+            elif kind == "E":
+                _, Pi, Kzp, rz = op
+                rhs = -mul(Kzp, q) if rz is None else rz - mul(Kzp, q)
+                q = np.concatenate([q, mul(Pi, rhs)], axis=1)
+            elif kind == "X":
+                q = q[:, :op[1]]
+            elif kind == "M":
+                _, Pi, C, rq = op
+                rhs = -mul(C, q) if rq is None else rq - mul(C, q)
+                q = mul(Pi, rhs)
+        return out
 
     def finish(self, boundary: str):
         """Apply the right boundary and eliminate what remains (count, logdet final)."""

@@ -1,0 +1,100 @@
+"""Figures for transfer-matrix results: Bode, Nyquist (polar), Popov (modified polar),
+mode shapes. Each function takes a results object and returns the matplotlib Figure."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from flexdyn.plotting import pyplot
+
+__all__ = ["bode", "nyquist", "popov", "mode_shapes", "save"]
+
+
+def _hz(omega):
+    return np.asarray(omega) / (2 * np.pi)
+
+
+def save(fig, path, *, dpi=130):
+    """Save and close a figure."""
+    fig.savefig(path, dpi=dpi, bbox_inches="tight")
+    pyplot().close(fig)
+
+
+def bode(frf, *, title=None, resonances=None):
+    """Log-magnitude and phase against frequency (Hz, log scale)."""
+    plt = pyplot()
+    fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(7, 5.5))
+    f = _hz(frf.omega)
+    mag = frf.magnitude
+    with np.errstate(divide="ignore"):
+        a1.semilogx(f, 20 * np.log10(mag), lw=1.2)
+    a1.set_ylabel(f"|H| [dB re 1 {frf.units}]")
+    a2.semilogx(f, frf.phase_deg, lw=1.2)
+    a2.set_ylabel("phase [deg]")
+    a2.set_xlabel("frequency [Hz]")
+    if resonances is not None:
+        for w in resonances:
+            for ax in (a1, a2):
+                ax.axvline(w / (2 * np.pi), color="0.8", lw=0.6, zorder=0)
+    for ax in (a1, a2):
+        ax.grid(True, which="both", alpha=0.3)
+    a1.set_title(title or f"{frf.model_name}: {frf.label}")
+    fig.tight_layout()
+    return fig
+
+
+def nyquist(frf, *, title=None):
+    """Polar plot: Im H against Re H, arrows in the direction of increasing frequency."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(5.5, 5.5))
+    h = frf.response
+    ok = np.isfinite(h)
+    ax.plot(h.real[ok], h.imag[ok], lw=1.2)
+    ax.plot([0], [0], "k+")
+    ax.set_xlabel(f"Re H [{frf.units}]")
+    ax.set_ylabel(f"Im H [{frf.units}]")
+    ax.set_title(title or f"Nyquist: {frf.label}")
+    ax.grid(True, alpha=0.3)
+    ax.axis("equal")
+    fig.tight_layout()
+    return fig
+
+
+def popov(frf, *, title=None):
+    """Modified polar (Popov) plot: ``omega Im H`` against ``Re H``.
+
+    Used with the Popov criterion for a nonlinear element in the loop (Book 1976,
+    Table 1, III.A.3): the system is absolutely stable for sector nonlinearities
+    ``[0, k]`` if a straight line through ``-1/k`` leaves the locus on its right.
+    """
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(5.5, 5.0))
+    h = frf.response
+    ok = np.isfinite(h)
+    ax.plot(h.real[ok], (frf.omega * h.imag)[ok], lw=1.2)
+    ax.set_xlabel(f"Re H [{frf.units}]")
+    ax.set_ylabel(f"omega Im H [{frf.units} rad/s]")
+    ax.set_title(title or f"Popov (modified polar): {frf.label}")
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def mode_shapes(shapes, *, title=None, quantities=("w",)):
+    """Deformed arm for each mode (one row per quantity, one curve per mode)."""
+    plt = pyplot()
+    rows = len(quantities)
+    fig, axes = plt.subplots(rows, 1, sharex=True, figsize=(7, 2.6 * rows + 0.6), squeeze=False)
+    labels = {"w": "w (deflection)", "psi": "psi (slope)", "M": "M (moment)", "V": "V (shear)"}
+    for ax, q in zip(axes[:, 0], quantities):
+        for m in shapes:
+            ax.plot(m.x, getattr(m, q), lw=1.3,
+                    label=f"mode {m.number}: {m.omega / (2 * np.pi):.4g} Hz")
+        ax.axhline(0, color="k", lw=0.5)
+        ax.set_ylabel(labels.get(q, q))
+        ax.grid(True, alpha=0.3)
+    axes[0, 0].legend(fontsize=8, loc="best")
+    axes[-1, 0].set_xlabel("x along the arm [m]")
+    axes[0, 0].set_title(title or f"{shapes.model_name}: mode shapes")
+    fig.tight_layout()
+    return fig
