@@ -106,7 +106,7 @@ def run_model(chain, *, out) -> list:
             worst = max(m.rayleigh_error for m in shapes)
             report += ["## Mode shapes", "",
                        f"Modes 1..{len(shapes)}, normalized to max |w| = 1. **Verified:** the "
-                       "Rayleigh quotient of each shape (Simpson quadrature) reproduces its "
+                       "Rayleigh quotient of each shape (Boole quadrature) reproduces its "
                        f"certified frequency to {worst:.1e} (relative).", "",
                        "![modes](modes.png)", ""]
             bar.update(1)

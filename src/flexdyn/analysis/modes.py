@@ -2,16 +2,17 @@
 
 Method. For a certified natural frequency ``omega_k`` (multiplicity ``m``), every
 member is divided into pieces short enough that no piece has a clamped-clamped
-frequency near ``omega_k`` (no piece stiffness is near a pole). Sweeps from both
-ends meet at an interior node, where the condensed dynamic stiffness is singular
-at ``omega_k``; its ``m`` null vectors are propagated back along both sweeps
-(:func:`flexdyn.tmm.chainsweep.solve`) -- the stable form of the classical
-transfer-matrix mode shape. ``m > 1`` returns an orthonormal basis of the
-eigenspace.
+frequency near ``omega_k`` (no piece stiffness is near a pole). The exact forced
+response to ``m`` random load patterns at ``omega_k (1 + 1e-11)`` is one global
+solve (two sweeps meeting at an interior node, then back-substitution,
+:func:`flexdyn.tmm.chainsweep.solve`), so its resonant part -- the mode, amplified
+by 1e11 -- is consistent at every station, even for modes confined to one span.
+Contamination by other modes is about ``1e-11 / (relative gap)``. ``m > 1`` returns
+an orthonormal basis of the eigenspace.
 
 Verification. Each mode's Rayleigh quotient, ``omega_R^2 = U / T*`` with the strain
 energy ``U = 1/2 int(M^2/EI + V^2/kGA) + springs`` and the reference kinetic energy
-``T* = 1/2 int(rhoA w^2 + rhoI psi^2) + masses`` by composite Simpson quadrature on
+``T* = 1/2 int(rhoA w^2 + rhoI psi^2) + masses`` by composite Boole quadrature on
 the fine pieces, is compared with the certified frequency and reported.
 """
 
@@ -30,7 +31,8 @@ from flexdyn.tmm.laplace import Laplace
 
 __all__ = ["mode_shapes", "ModeShape", "ModeShapes"]
 
-_LAMBDA_PIECE = 0.5   # fine pieces: lambda = h (rhoA omega^2/EI)^(1/4) at most this
+_LAMBDA_PIECE = 0.5
+_SHIFT = 1e-11        # relative distance of the solve from the certified eigenvalue   # fine pieces: lambda = h (rhoA omega^2/EI)^(1/4) at most this
 
 
 @dataclass(frozen=True)
@@ -113,8 +115,7 @@ def _fine_pieces(el, omega, points):
     lam = el.length * (el.mass_per_length * omega**2 / el.EI) ** 0.25
     sub = max(1, int(math.ceil(lam / (_LAMBDA_PIECE * (points - 1)))))
     sub = max(sub, int(math.ceil(el.pieces_for(omega * 1.05) / (points - 1))))
-    if sub % 2:
-        sub += 1                                     # even: Simpson pairs
+    sub = 4 * int(math.ceil(sub / 4))                # groups of four: Boole's rule
     return (points - 1) * sub, sub
 
 
@@ -128,7 +129,7 @@ def _energies(chain, w, psi, M, V):
     while i < len(els):
         el = els[i]
         if isinstance(el, Member):
-            # run of identical pieces: composite Simpson over pairs
+            # run of identical pieces: composite quadrature
             j = i
             while j < len(els) and els[j] is el or (j < len(els) and els[j] == el):
                 j += 1
@@ -140,7 +141,12 @@ def _energies(chain, w, psi, M, V):
             rhoI = getattr(el, "rotary_inertia_per_length", 0.0)
             fU = M[s] ** 2 / el.EI + (V[s] ** 2 / kga if math.isfinite(kga) else 0.0)
             fT = el.mass_per_length * w[s] ** 2 + rhoI * psi[s] ** 2
-            if npieces % 2 == 0 and npieces >= 2:
+            if npieces % 4 == 0:
+                # composite Boole (Simpson with one Richardson step), error O(h^6)
+                wts = np.zeros(npieces + 1)
+                for g in range(0, npieces, 4):
+                    wts[g:g + 5] += np.array([7.0, 32.0, 12.0, 32.0, 7.0]) * (2.0 * h / 45.0)
+            elif npieces % 2 == 0:
                 wts = np.ones(npieces + 1)
                 wts[1:-1:2], wts[2:-1:2] = 4.0, 2.0
                 wts *= h / 3.0
@@ -228,16 +234,32 @@ def _solve_modes(chain, omega, mult, points, normalize, rng):
     plan = [_fine_pieces(el, omega, points) for el in chain.elements]
     fine, where = chain.refined([p for p, _ in plan])
     n_st = fine.n_stations
-    lap = Laplace.from_omega(np.array([omega]))
+    # forced response just above the eigenvalue, one random load pattern per mode
+    lap = Laplace.from_omega(np.array([omega * (1.0 + _SHIFT)]))
+    loads = {k: rng.standard_normal((1, 2, mult)) for k in range(n_st)}
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        us, fs = solve(fine, lap, loads=None, nrhs=0, modes=mult)
+        us, fs = solve(fine, lap, loads=loads, nrhs=mult)
     u = np.stack([x[0] for x in us])       # (n_st, 2, mult)
     f = np.stack([x[0] for x in fs])
+    scale = np.max(np.abs(u))
+    u, f = u / scale, f / scale
     X = u.reshape(n_st * 2, mult)
     _, sv, vt = np.linalg.svd(X, full_matrices=False)
     C = vt.T / sv
     u = np.einsum("skm,mj->skj", u, C)
     f = np.einsum("skm,mj->skj", f, C)
+    if mult > 1:
+        # mass-orthonormal basis of the eigenspace (Gram matrix of T* by polarization)
+        def tstar(a):
+            return _energies(fine, a[:, 0], a[:, 1], a[:, 1] * 0, a[:, 1] * 0)[1]
+        G = np.empty((mult, mult))
+        for i in range(mult):
+            for j in range(mult):
+                G[i, j] = 0.25 * (tstar(u[:, :, i] + u[:, :, j]) - tstar(u[:, :, i] - u[:, :, j]))
+        vals, vecs = np.linalg.eigh(G)
+        C2 = vecs / np.sqrt(np.clip(vals, 1e-300, None))
+        u = np.einsum("skm,mj->skj", u, C2)
+        f = np.einsum("skm,mj->skj", f, C2)
     # sample P points per member, every station for other elements
     keep = []
     k = 0

@@ -189,6 +189,11 @@ class Beam(Member):
         return timoshenko_transfer(EI=EI, kGA=np.inf, mass_term=mass,
                                    rhoI_s2=np.zeros_like(mass), length=self.length)
 
+    def field_terms(self, lap):
+        """``(EI, kGA, rhoA s^2 + c s, rhoI s^2)`` of the field equations at ``lap``."""
+        EI, mass = self._terms(lap)
+        return EI, np.inf, mass, 0.0
+
     def pieces_for(self, omega):
         # piece lambda = L_p (rhoA omega^2/EI)^(1/4) below 4 (< 4.730 first clamped root)
         lam = self.length * (self.mass_per_length * omega**2 / self.EI) ** 0.25
@@ -257,6 +262,10 @@ class TimoshenkoBeam(Member):
         EI, kGA, mass, rot = self._terms(lap)
         return timoshenko_transfer(EI=EI, kGA=kGA, mass_term=mass, rhoI_s2=rot,
                                    length=self.length)
+
+    def field_terms(self, lap):
+        """``(EI, kGA, rhoA s^2 + c s, rhoI s^2)`` of the field equations at ``lap``."""
+        return self._terms(lap)
 
     def pieces_for(self, omega):
         m = self.mass_per_length * omega**2

@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from flexdyn.tmm.laplace import Laplace
+from flexdyn.tmm.segments import group_short_members
 from flexdyn.tmm.small import cmul, mul
 from flexdyn.tmm.sweep import Q_MIRROR, SweepState
 
@@ -91,6 +92,9 @@ def _intersection(left, right):
 
 def _meet(chain, lap, *, count):
     split, m, _ = meeting_split(chain)
+    s2max = float(np.max(np.abs(lap.s2))) if lap.n else 0.0
+    grouped, gmap = group_short_members(split.elements, s2max, count=count, keep=(m,))
+    split, m = split.with_elements(grouped), int(gmap[m])
     n = split.n_elements
     left = sweep_to(split, lap, stop=m, count=count)
     right = sweep_to(split.mirrored(), lap, stop=n - m, count=count)

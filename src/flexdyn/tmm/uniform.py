@@ -36,7 +36,8 @@ import numpy as np
 
 from flexdyn.tmm.small import empty, inv2, mul, neg_count_sym2
 
-__all__ = ["timoshenko_dynamic_stiffness", "timoshenko_transfer", "doublings_needed"]
+__all__ = ["timoshenko_dynamic_stiffness", "timoshenko_transfer", "doublings_needed",
+           "batched_transfer", "chain_product"]
 
 _NSERIES = 24
 
@@ -229,3 +230,50 @@ def timoshenko_transfer(*, EI, kGA, mass_term, rhoI_s2, length):
     one = np.ones_like(alpha)
     S = np.stack([h * one, one, EI / h * one, EI / h**2 * one], axis=-1)
     return T * S[..., :, None] / S[..., None, :]
+
+
+def batched_transfer(terms, lengths):
+    """Transfer matrices of several short members at once.
+
+    Parameters
+    ----------
+    terms : list of tuples ``(EI, kGA, mass_term, rhoI_s2)``
+        Per member, each broadcastable to the batch ``(n,)``.
+    lengths : sequence of float
+
+    Returns
+    -------
+    ndarray (m, n, 4, 4)
+    """
+    n = max(np.size(t[2]) for t in terms)
+    EI = np.stack([np.broadcast_to(np.asarray(t[0]), (n,)) for t in terms])
+    kGA = np.stack([np.broadcast_to(np.asarray(t[1]), (n,)) for t in terms])
+    mass = np.stack([np.broadcast_to(np.asarray(t[2]), (n,)) for t in terms])
+    rot = np.stack([np.broadcast_to(np.asarray(t[3]), (n,)) for t in terms])
+    L = np.asarray(lengths, dtype=float)[:, None]
+    K = 0
+    for j in range(len(terms)):
+        K = max(K, doublings_needed(EI=np.min(np.abs(EI[j])), kGA=np.min(np.abs(kGA[j])),
+                                    mass_abs_max=_amax(mass[j]), rhoI_abs_max=_amax(rot[j]),
+                                    length=float(L[j, 0]), count=False))
+    h = L / 2.0**K
+    alpha = mass * h**4 / EI
+    beta = rot * h**2 / EI
+    phi = EI / (kGA * h**2)
+    T = _piece_transfer(alpha, beta, phi)
+    for _ in range(K):
+        T = mul(T, T)
+    one = np.ones_like(alpha)
+    S = np.stack([h * one, one, EI / h * one, EI / h**2 * one], axis=-1)
+    return T * S[..., :, None] / S[..., None, :]
+
+
+def chain_product(T):
+    """``T[m-1] @ ... @ T[1] @ T[0]`` for a stack ``(m, n, 4, 4)`` (pairwise tree)."""
+    while T.shape[0] > 1:
+        if T.shape[0] % 2:
+            last = T[-1:]
+            T = np.concatenate([mul(T[1:-1:2], T[0:-1:2]), last], axis=0)
+        else:
+            T = mul(T[1::2], T[0::2])
+    return T[0]

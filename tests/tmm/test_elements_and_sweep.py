@@ -1,0 +1,105 @@
+"""Structural properties: every element behind one interface, det T = 1, splitting a
+member changes nothing, Maxwell-Betti reciprocity, mirror invariance."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from flexdyn.analysis.frequencies import natural_frequencies
+from flexdyn.analysis.frf import frequency_response
+from flexdyn.model import (ELEMENT_TYPES, Beam, Chain, Element, GroundSpring, Hinge, Pin,
+                           PointMass, RigidBody, Support, TimoshenkoBeam)
+from flexdyn.tmm.laplace import Laplace
+
+SAMPLES = [
+    Beam(length=0.7, EI=2.0, mass_per_length=1.5),
+    TimoshenkoBeam(length=0.7, EI=2.0, kGA=300.0, mass_per_length=1.5,
+                   rotary_inertia_per_length=0.01),
+    PointMass(mass=0.3, inertia=0.02),
+    RigidBody(mass=2.0, inertia_cg=0.05, length=0.3, cg=0.1),
+    GroundSpring(k=100.0, k_rot=3.0),
+    Hinge(k_rot=40.0),
+    Pin(),
+    Support(),
+]
+
+
+def test_every_element_type_has_a_sample_and_the_interface():
+    assert {type(e) for e in SAMPLES} == set(ELEMENT_TYPES.values())
+    for e in SAMPLES:
+        assert isinstance(e, Element)
+        for name in ("sweep", "transfer", "mirrored", "refine", "pieces_for", "parameters"):
+            assert callable(getattr(e, name)), (type(e), name)
+        assert isinstance(e.length, float)
+        assert isinstance(e.damped, bool)
+        assert dataclasses.is_dataclass(e)
+
+
+@pytest.mark.parametrize("el", [e for e in SAMPLES if not isinstance(e, (Pin, Support))],
+                         ids=lambda e: e.type_name)
+def test_transfer_matrix_has_unit_determinant(el):
+    lap = Laplace.from_omega(np.array([0.5, 7.0, 30.0]))
+    T = el.transfer(lap)
+    assert_allclose(np.linalg.det(T), 1.0, rtol=1e-10)
+
+
+@pytest.mark.parametrize("el", [Pin(), Support()], ids=lambda e: e.type_name)
+def test_releases_have_no_transfer_matrix(el):
+    with pytest.raises(NotImplementedError, match="releases"):
+        el.transfer(Laplace.from_omega(np.array([1.0])))
+
+
+def _chain(elements, left="clamped", right="free"):
+    return Chain(elements, left=left, right=right)
+
+
+def test_splitting_a_beam_changes_nothing():
+    whole = _chain([Beam(length=1.0, EI=1.0, mass_per_length=1.0), PointMass(mass=0.2),
+                    TimoshenkoBeam(length=0.5, EI=1.0, kGA=200.0, mass_per_length=1.0,
+                                   rotary_inertia_per_length=0.001)])
+    parts = _chain(list(whole.elements[0].refine(3)) + [whole.elements[1]]
+                   + list(whole.elements[2].refine(4)))
+    a = natural_frequencies(whole, count=25).omega
+    b = natural_frequencies(parts, count=25).omega
+    assert_allclose(a, b, rtol=1e-12)
+
+
+def _arm():
+    return _chain([Beam(length=0.4, EI=3.0, mass_per_length=1.2), PointMass(mass=0.5, inertia=0.01),
+                   Hinge(k_rot=30.0),
+                   TimoshenkoBeam(length=0.3, EI=2.0, kGA=150.0, mass_per_length=0.8,
+                                  rotary_inertia_per_length=0.002),
+                   Support(), Beam(length=0.3, EI=1.0, mass_per_length=0.5),
+                   RigidBody(mass=0.4, inertia_cg=0.003, length=0.1, cg=0.03)],
+                  left="pinned", right="free")
+
+
+@pytest.mark.parametrize("a, b", [("1:V", "6:V"), ("1:M", "6:M"), ("2:V", "5:M"), ("0:M", "7:V")])
+def test_maxwell_betti_reciprocity(a, b):
+    """H(b <- a) = H(a <- b) for conjugate pairs (force-deflection, couple-slope)."""
+    chain = _arm()
+    omega = np.array([0.7, 13.0, 55.0, 240.0])
+    conj = {"V": "w", "M": "psi"}
+    sa, qa = a.split(":")
+    sb, qb = b.split(":")
+    h_ab = frequency_response(chain, input=a, output=f"{sb}:{conj[qb]}", omega=omega).response
+    h_ba = frequency_response(chain, input=b, output=f"{sa}:{conj[qa]}", omega=omega).response
+    assert_allclose(h_ab, h_ba, rtol=1e-9)
+
+
+def test_mirrored_chain_has_the_same_frequencies():
+    chain = _arm()
+    assert_allclose(natural_frequencies(chain.mirrored(), count=12).omega,
+                    natural_frequencies(chain, count=12).omega, rtol=1e-12)
+
+
+def test_static_cantilever_tip_load():
+    """omega -> 0: w = F L^3 / 3EI, psi = F L^2 / 2EI, root moment F L, shear F."""
+    chain = _chain([Beam(length=2.0, EI=5.0, mass_per_length=1.0)])
+    w = frequency_response(chain, input="right:V", output="right:w", omega=[1e-7]).response[0]
+    p = frequency_response(chain, input="right:V", output="right:psi", omega=[1e-7]).response[0]
+    m = frequency_response(chain, input="right:V", output="left:M", omega=[1e-7]).response[0]
+    v = frequency_response(chain, input="right:V", output="left:V", omega=[1e-7]).response[0]
+    assert_allclose([w.real, p.real, m.real, v.real], [8 / 15, 4 / 10, 2.0, 1.0], rtol=1e-10)
