@@ -25,14 +25,16 @@ import numpy as np
 
 from flexdyn.analysis.frequencies import NaturalFrequencies, natural_frequencies
 from flexdyn.errors import InputError
-from flexdyn.model.elements import GroundSpring, Hinge, Member, PointMass, RigidBody
+from flexdyn.model.elements import GroundSpring, Hinge, Member, Pin, PointMass, RigidBody, \
+    Support
 from flexdyn.tmm.chainsweep import solve
 from flexdyn.tmm.laplace import Laplace
+from flexdyn.tmm.uniform import batched_transfer
 
 __all__ = ["mode_shapes", "ModeShape", "ModeShapes"]
 
-_LAMBDA_PIECE = 0.5
-_SHIFT = 1e-11        # relative distance of the solve from the certified eigenvalue   # fine pieces: lambda = h (rhoA omega^2/EI)^(1/4) at most this
+_SHIFT = 1e-11         # relative distance of the solve from the certified eigenvalue
+_QUAD_PHASE = 0.05     # quadrature spacing: wave phase per interval at most this
 
 
 @dataclass(frozen=True)
@@ -109,69 +111,6 @@ class ModeShapes:
         return P.mode_shapes(self, **kw)
 
 
-def _fine_pieces(el, omega, points):
-    if not isinstance(el, Member):
-        return 1, 1
-    lam = el.length * (el.mass_per_length * omega**2 / el.EI) ** 0.25
-    sub = max(1, int(math.ceil(lam / (_LAMBDA_PIECE * (points - 1)))))
-    sub = max(sub, int(math.ceil(el.pieces_for(omega * 1.05) / (points - 1))))
-    sub = 4 * int(math.ceil(sub / 4))                # groups of four: Boole's rule
-    return (points - 1) * sub, sub
-
-
-def _energies(chain, w, psi, M, V):
-    """Strain energy U and reference kinetic energy T* (per unit omega^2) of one shape."""
-    U = 0.0
-    T = 0.0
-    k = 0
-    els = chain.elements
-    i = 0
-    while i < len(els):
-        el = els[i]
-        if isinstance(el, Member):
-            # run of identical pieces: composite quadrature
-            j = i
-            while j < len(els) and els[j] is el or (j < len(els) and els[j] == el):
-                j += 1
-            npieces = j - i
-            h = el.length
-            a, b = i, j                    # stations a..b
-            s = slice(a, b + 1)
-            kga = getattr(el, "kGA", math.inf)
-            rhoI = getattr(el, "rotary_inertia_per_length", 0.0)
-            fU = M[s] ** 2 / el.EI + (V[s] ** 2 / kga if math.isfinite(kga) else 0.0)
-            fT = el.mass_per_length * w[s] ** 2 + rhoI * psi[s] ** 2
-            if npieces % 4 == 0:
-                # composite Boole (Simpson with one Richardson step), error O(h^6)
-                wts = np.zeros(npieces + 1)
-                for g in range(0, npieces, 4):
-                    wts[g:g + 5] += np.array([7.0, 32.0, 12.0, 32.0, 7.0]) * (2.0 * h / 45.0)
-            elif npieces % 2 == 0:
-                wts = np.ones(npieces + 1)
-                wts[1:-1:2], wts[2:-1:2] = 4.0, 2.0
-                wts *= h / 3.0
-            else:
-                wts = np.full(npieces + 1, h)
-                wts[[0, -1]] = h / 2.0
-            U += 0.5 * float(np.sum(wts * fU))
-            T += 0.5 * float(np.sum(wts * fT))
-            i = j
-            continue
-        kk = i + 1                          # station after the element
-        if isinstance(el, PointMass):
-            T += 0.5 * (el.mass * w[kk] ** 2 + el.inertia * psi[kk] ** 2)
-        elif isinstance(el, RigidBody):
-            wcg = w[kk - 1] + el.cg * psi[kk - 1]
-            T += 0.5 * (el.mass * wcg**2 + el.inertia_cg * psi[kk - 1] ** 2)
-        elif isinstance(el, GroundSpring):
-            U += 0.5 * (el.k * w[kk] ** 2 + el.k_rot * psi[kk] ** 2)
-        elif isinstance(el, Hinge):
-            U += 0.5 * el.k_rot * (psi[kk] - psi[kk - 1]) ** 2
-        i += 1
-    del k
-    return U, T
-
-
 def mode_shapes(chain, *, modes=None, count: int | None = None, points: int = 41,
                 normalize: str = "max", frequencies: NaturalFrequencies | None = None,
                 seed: int = 0) -> ModeShapes:
@@ -230,64 +169,191 @@ def _with_number(shape, number):
                      rayleigh_omega=shape.rayleigh_omega, normalization=shape.normalization)
 
 
+def _phase(el, omega):
+    """Wave phase of a member at ``omega`` (bending, and shear for Timoshenko)."""
+    lam = el.length * (el.mass_per_length * omega**2 / el.EI) ** 0.25
+    kga = getattr(el, "kGA", math.inf)
+    if math.isfinite(kga):
+        lam = max(lam, el.length * omega * math.sqrt(el.mass_per_length / kga))
+    return lam
+
+
+def _computational_chain(chain, omega):
+    """Members split into pieces of phase <= 1 (no piece near a stiffness pole), short
+    consecutive pieces regrouped into segments (well conditioned).
+
+    Returns the chain and, per computational element, the covered parts
+    ``(original element index k, x_start in element k, piece)``.
+    """
+    from flexdyn.tmm.segments import Segment, _fits
+
+    items = []
+    for k, el in enumerate(chain.elements, start=1):
+        if isinstance(el, Member):
+            p = max(int(math.ceil(_phase(el, omega))), el.pieces_for(omega * 1.05), 1)
+            piece = el.refine(p)[0]
+            items.extend((k, i * piece.length, piece) for i in range(p))
+        else:
+            items.append((k, 0.0, el))
+    elements, parts, run = [], [], []
+
+    def flush():
+        if run:
+            elements.append(run[0][2] if len(run) == 1 else Segment([r[2] for r in run]))
+            parts.append(list(run))
+            run.clear()
+
+    for it in items:
+        if isinstance(it[2], Member):
+            if run and not _fits([r[2] for r in run] + [it[2]], omega**2, False):
+                flush()
+            run.append(it)
+            continue
+        flush()
+        elements.append(it[2])
+        parts.append([it])
+    flush()
+    return chain.with_elements(elements), parts
+
+
+def _state(u, f):
+    """[w, psi, M, V] from u = [w, psi] and f = [V, M] (each (2, mult))."""
+    return np.concatenate([u, f[1:2], f[0:1]], axis=0)
+
+
+def _partial_states(piece, lap, z0, xs):
+    """States at distances ``xs`` from the start of a member piece, from its start state."""
+    xs = np.asarray(xs, dtype=float)
+    out = [z0] * len(xs)
+    pos = np.flatnonzero(xs > 0)
+    if pos.size:
+        terms = piece.field_terms(lap)
+        T = batched_transfer([terms] * pos.size, list(xs[pos]))[:, 0]
+        for i, t in zip(pos, T):
+            out[i] = t @ z0
+    return out
+
+
 def _solve_modes(chain, omega, mult, points, normalize, rng):
-    plan = [_fine_pieces(el, omega, points) for el in chain.elements]
-    fine, where = chain.refined([p for p, _ in plan])
-    n_st = fine.n_stations
-    # forced response just above the eigenvalue, one random load pattern per mode
-    lap = Laplace.from_omega(np.array([omega * (1.0 + _SHIFT)]))
-    loads = {k: rng.standard_normal((1, 2, mult)) for k in range(n_st)}
+    comp, parts = _computational_chain(chain, omega)
+    n_st = comp.n_stations
+    lap_s = Laplace.from_omega(np.array([omega * (1.0 + _SHIFT)]))
+    loads = {k: rng.standard_normal((1, 2, mult)) for k in range(1, n_st - 1)}
+    if not loads:
+        loads = {0: rng.standard_normal((1, 2, mult))}
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        us, fs = solve(fine, lap, loads=loads, nrhs=mult)
-    u = np.stack([x[0] for x in us])       # (n_st, 2, mult)
-    f = np.stack([x[0] for x in fs])
-    scale = np.max(np.abs(u))
-    u, f = u / scale, f / scale
-    X = u.reshape(n_st * 2, mult)
-    _, sv, vt = np.linalg.svd(X, full_matrices=False)
-    C = vt.T / sv
-    u = np.einsum("skm,mj->skj", u, C)
-    f = np.einsum("skm,mj->skj", f, C)
+        us, fs = solve(comp, lap_s, loads=loads, nrhs=mult)
+    lap = Laplace.from_omega(np.array([omega]))
+    grids = {}        # original member k -> (grid, states)
+    after = {}        # original element k -> state just after it
+    for j, (el, plist) in enumerate(zip(comp.elements, parts)):
+        f = fs[j][0] if (j == 0 or j not in loads) else fs[j][0] - loads[j][0]
+        z = _state(us[j][0], f)
+        if j == 0:
+            after[0] = z
+        if not isinstance(el, Member):
+            k = plist[0][0]
+            if isinstance(el, (Pin, Support)):
+                after[k] = _state(us[j + 1][0], fs[j + 1][0])
+            else:
+                after[k] = el.transfer(lap)[0] @ z
+            continue
+        for k, xs, piece in plist:
+            orig = chain.elements[k - 1]
+            L = orig.length
+            if k not in grids:
+                nq = max(points - 1, int(math.ceil(_phase(orig, omega) / _QUAD_PHASE)))
+                nq = (points - 1) * int(math.ceil(nq / (points - 1)))
+                nq = nq if nq % 4 == 0 else nq * (4 // math.gcd(nq, 4))
+                grids[k] = (np.linspace(0.0, L, nq + 1), [None] * (nq + 1))
+            grid, states = grids[k]
+            pts = [i for i, x in enumerate(grid)
+                   if states[i] is None and xs - 1e-12 * L <= x <= xs + piece.length + 1e-12 * L]
+            for i, v in zip(pts, _partial_states(piece, lap, z, [grid[i] - xs for i in pts])):
+                states[i] = v
+            z = piece.transfer(lap)[0] @ z
+            if abs(xs + piece.length - L) <= 1e-12 * L:
+                after[k] = z
+    # P points per member; the station after every other element
+    xs_all, el_all, Z = [0.0], [0], [after[0]]
+    x0 = chain.station_positions()
+    for k, el in enumerate(chain.elements, start=1):
+        if k in grids:
+            grid, states = grids[k]
+            step = (len(grid) - 1) // (points - 1)
+            for i in range(step, len(grid), step):
+                xs_all.append(x0[k - 1] + grid[i])
+                el_all.append(k)
+                Z.append(states[i])
+        else:
+            xs_all.append(x0[k])
+            el_all.append(k)
+            Z.append(after[k])
+    Z = np.stack(Z)                                   # (p, 4, mult)
+    C = np.eye(mult)
     if mult > 1:
-        # mass-orthonormal basis of the eigenspace (Gram matrix of T* by polarization)
-        def tstar(a):
-            return _energies(fine, a[:, 0], a[:, 1], a[:, 1] * 0, a[:, 1] * 0)[1]
+        # orthonormal in the kinetic-energy (mass) inner product, by polarization
+        def tstar(vec):
+            return _energies(chain, grids, after, lambda z: z @ vec)[1]
         G = np.empty((mult, mult))
+        eye = np.eye(mult)
         for i in range(mult):
             for j in range(mult):
-                G[i, j] = 0.25 * (tstar(u[:, :, i] + u[:, :, j]) - tstar(u[:, :, i] - u[:, :, j]))
+                G[i, j] = 0.25 * (tstar(eye[i] + eye[j]) - tstar(eye[i] - eye[j]))
         vals, vecs = np.linalg.eigh(G)
-        C2 = vecs / np.sqrt(np.clip(vals, 1e-300, None))
-        u = np.einsum("skm,mj->skj", u, C2)
-        f = np.einsum("skm,mj->skj", f, C2)
-    # sample P points per member, every station for other elements
-    keep = []
-    k = 0
-    for (pieces, sub), el in zip(plan, chain.elements):
-        if k == 0:
-            keep.append(0)
-        keep.extend(range(k + sub, k + pieces + 1, sub))
-        k += pieces
-    keep = np.array(keep)
-    x_all = fine.station_positions()
-    elem = np.array([where[i][0] for i in keep])
+        C = vecs / np.sqrt(np.clip(vals, 1e-300, None))
     shapes = []
     for j in range(mult):
-        w, psi, V, M = u[:, 0, j], u[:, 1, j], f[:, 0, j], f[:, 1, j]
-        U, T = _energies(fine, w, psi, M, V)
-        rayleigh = math.sqrt(U / T) if T > 0 and U >= 0 else float("nan")
+        vec = C[:, j]
+        U, T = _energies(chain, grids, after, lambda z: z @ vec)
+        zz = np.stack([z @ vec for z in Z])           # (p, 4)
+        w = zz[:, 0]
+        i_max = int(np.argmax(np.abs(w)))
         if normalize == "mass":
-            factor = 1.0 / math.sqrt(2.0 * T)
+            factor = (np.sign(w[i_max]) or 1.0) / math.sqrt(2.0 * T)
         else:
-            i_max = int(np.argmax(np.abs(w))) if np.max(np.abs(w)) > 0 else int(
-                np.argmax(np.abs(psi)))
-            ref = w[i_max] if np.max(np.abs(w)) > 0 else psi[i_max]
-            factor = 1.0 / ref
-        if normalize == "mass":
-            i_max = int(np.argmax(np.abs(w)))
-            factor *= np.sign(w[i_max]) or 1.0
-        shapes.append(ModeShape(number=0, omega=omega, x=x_all[keep], element=elem,
-                                w=w[keep] * factor, psi=psi[keep] * factor,
-                                M=M[keep] * factor, V=V[keep] * factor,
-                                rayleigh_omega=rayleigh, normalization=normalize))
+            factor = 1.0 / w[i_max] if w[i_max] != 0 else 1.0
+        zz = zz * factor
+        rayleigh = math.sqrt(U / T) if T > 0 and U >= 0 else float("nan")
+        shapes.append(ModeShape(number=0, omega=omega, x=np.array(xs_all),
+                                element=np.array(el_all), w=zz[:, 0], psi=zz[:, 1],
+                                M=zz[:, 2], V=zz[:, 3], rayleigh_omega=rayleigh,
+                                normalization=normalize))
     return shapes
+
+
+def _energies(chain, grids, after, col):
+    """Strain energy ``U`` and reference kinetic energy ``T*`` of one shape.
+
+    ``col(z)`` extracts the shape from a state ``(4, mult)``. Members are integrated
+    by composite Boole quadrature on their grids (error O(h^6)).
+    """
+    U = 0.0
+    T = 0.0
+    for k, el in enumerate(chain.elements, start=1):
+        zb = col(after[k])
+        za = col(after[k - 1])
+        if isinstance(el, Member):
+            grid, states = grids[k]
+            Z = np.array([col(z) for z in states])
+            h = grid[1] - grid[0]
+            nq = len(grid) - 1
+            wts = np.zeros(nq + 1)
+            for g in range(0, nq, 4):
+                wts[g:g + 5] += np.array([7.0, 32.0, 12.0, 32.0, 7.0]) * (2.0 * h / 45.0)
+            kga = getattr(el, "kGA", math.inf)
+            rhoI = getattr(el, "rotary_inertia_per_length", 0.0)
+            fU = Z[:, 2] ** 2 / el.EI + (Z[:, 3] ** 2 / kga if math.isfinite(kga) else 0.0)
+            fT = el.mass_per_length * Z[:, 0] ** 2 + rhoI * Z[:, 1] ** 2
+            U += 0.5 * float(np.sum(wts * fU))
+            T += 0.5 * float(np.sum(wts * fT))
+        elif isinstance(el, PointMass):
+            T += 0.5 * (el.mass * zb[0] ** 2 + el.inertia * zb[1] ** 2)
+        elif isinstance(el, RigidBody):
+            wcg = za[0] + el.cg * za[1]
+            T += 0.5 * (el.mass * wcg**2 + el.inertia_cg * za[1] ** 2)
+        elif isinstance(el, GroundSpring):
+            U += 0.5 * (el.k * zb[0] ** 2 + el.k_rot * zb[1] ** 2)
+        elif isinstance(el, Hinge):
+            U += 0.5 * el.k_rot * (zb[1] - za[1]) ** 2
+    return U, T

@@ -51,6 +51,20 @@ class Segment(Member):
             return D, np.zeros(lap.n, dtype=np.int64)
         return D
 
+    def split(self, fraction):
+        """Two segments meeting at ``fraction`` of the length (inside one member)."""
+        target = fraction * self.length
+        x = 0.0
+        for i, m in enumerate(self.members):
+            if x + m.length >= target:
+                a, b = m.split((target - x) / m.length)
+                left = list(self.members[:i]) + [a]
+                right = [b] + list(self.members[i + 1:])
+                wrap = (lambda ms: ms[0] if len(ms) == 1 else Segment(ms))
+                return wrap(left), wrap(right)
+            x += m.length
+        raise ValueError("fraction outside the segment")  # pragma: no cover
+
     def mirrored(self):
         return Segment([m.mirrored() for m in reversed(self.members)])
 
