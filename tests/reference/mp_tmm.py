@@ -99,9 +99,21 @@ _LEFT_FREE = {"clamped": (2, 3), "free": (0, 1), "pinned": (1, 3), "sliding": (0
 _ZERO = {"clamped": (0, 1), "free": (2, 3), "pinned": (0, 2), "sliding": (1, 3)}
 
 
+def _digits(chain, omega):
+    """Working digits: the product of transfer matrices grows like exp(total phase)."""
+    phase = 0.0
+    for el in chain.elements:
+        if isinstance(el, (E.Beam, E.TimoshenkoBeam)):
+            phase += el.length * (el.mass_per_length * float(omega) ** 2 / el.EI) ** 0.25
+            kga = getattr(el, "kGA", None)
+            if kga:
+                phase += el.length * float(omega) * (el.mass_per_length / kga) ** 0.5
+    return max(DPS, 40 + int(0.45 * phase))
+
+
 def determinant(chain, omega):
     """Frequency determinant at ``omega`` (entire in omega; mpmath number)."""
-    with mp.workdps(DPS):
+    with mp.workdps(_digits(chain, omega)):
         w2 = mp.mpf(omega) ** 2
         free = _LEFT_FREE[chain.left]
         Z = mp.matrix(4, 2)
@@ -141,7 +153,7 @@ def determinant(chain, omega):
 
 def brackets_root(chain, omega, *, rel):
     """True if the determinant changes sign across ``omega (1 -+ rel)``."""
-    with mp.workdps(DPS):
+    with mp.workdps(_digits(chain, omega)):
         a = mp.mpf(omega) * (1 - mp.mpf(rel))
         b = mp.mpf(omega) * (1 + mp.mpf(rel))
         return mp.sign(determinant(chain, a)) != mp.sign(determinant(chain, b))

@@ -14,8 +14,13 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import pkgutil
 import sys
+
+# The command line is our own process: skip pydantic's plugin discovery, which scans
+# every installed distribution's entry points (~0.15 s) and no flexdyn command uses.
+os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
 
 from flexdyn import __version__
 from flexdyn.errors import InputError, NumericalError

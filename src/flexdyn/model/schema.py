@@ -246,8 +246,9 @@ def _message(err, field):
 def validation_error_to_model_error(exc: ValidationError, data, *, source=None) -> ModelError:
     """The first (most specific) error as a one-line :class:`ModelError`."""
     errors = exc.errors()
-    # prefer errors that name a field inside an element over union noise
-    err = errors[0]
+    # a misspelt field also makes the right one "missing": report the typo
+    extra = [e for e in errors if e["type"] == "extra_forbidden"]
+    err = extra[0] if extra else errors[0]
     item, field = _describe_loc(err["loc"], data if isinstance(data, dict) else {})
     message = _message(err, field)
     if err["type"] == "extra_forbidden" and field:
