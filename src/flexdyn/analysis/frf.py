@@ -66,7 +66,10 @@ class FrequencyResponse:
     def to_dict(self) -> dict:
         """``{"omega": [...], "re": [...], "im": [...]}`` (non-finite values as null)."""
         def clean(a):
-            return [float(x) if np.isfinite(x) else None for x in a]
+            finite = np.isfinite(a)
+            if finite.all():
+                return a.tolist()
+            return [x if ok else None for x, ok in zip(a.tolist(), finite.tolist())]
         return {"omega": self.omega.tolist(), "re": clean(self.response.real),
                 "im": clean(self.response.imag)}
 
