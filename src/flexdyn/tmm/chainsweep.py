@@ -18,7 +18,7 @@ import numpy as np
 
 from flexdyn.tmm.laplace import Laplace
 from flexdyn.tmm.segments import group_short_members
-from flexdyn.tmm.small import cmul, mul
+from flexdyn.tmm.small import cmul, inv2, mul
 from flexdyn.tmm.sweep import Q_MIRROR, SweepState
 
 __all__ = ["sweep_to", "count_below", "characteristic", "station_states", "solve",
@@ -154,51 +154,50 @@ def _combine(left: SweepState, right: SweepState, f_here, nrhs, station, n):
     """Solve at the meeting station; returns u (n_s, 2, nrhs) and f = [V, M] (n_s, 2, nrhs)."""
     GL = left.G
     GR = Q_MIRROR @ right.G            # right state's map in original coordinates
-    nL, nR = GL.shape[1], GR.shape[1]
     ns = left.K.shape[0]
     dtype = np.result_type(left.K, right.K)
-    # intersection of range(GL) and range(GR): null space of [GL, -GR]
-    Mt = np.hstack([GL, -GR])
-    if Mt.shape[1]:
-        _, sv, vt = np.linalg.svd(Mt)
-        rank = int(np.sum(sv > 1e-12))
-        N = vt[rank:].T
-    else:
-        N = np.zeros((0, 0))
-    AL, AR = N[:nL], N[nL:]
-    m = N.shape[1]
+    AL, AR = _intersection(left, right)
+    m = AL.shape[1]
     W = GL @ AL if m else np.zeros((2, 0))
-    rL = left.r if left.r is not None else np.zeros((ns, nL, nrhs), dtype)
-    rR = right.r if right.r is not None else np.zeros((ns, nR, nrhs), dtype)
-    fj = f_here if f_here is not None else np.zeros((ns, 2, nrhs), dtype)
+    fj = f_here if f_here is not None else None
     if m:
-        Kw = AL.T @ left.K @ AL + AR.T @ right.K @ AR
-        rw = AL.T @ rL + AR.T @ rR + W.T @ fj
-        x = np.linalg.solve(Kw, rw)
+        Kw = cmul(AL.T, left.K, AL) + cmul(AR.T, right.K, AR)
+        rw = None
+        for A, r in ((AL, left.r), (AR, right.r), (W, fj)):
+            if r is not None:
+                term = cmul(A.T, r)
+                rw = term if rw is None else rw + term
+        if rw is None:
+            rw = np.zeros((ns, m, nrhs), dtype)
+        x = mul(inv2(Kw), rw) if m == 2 else np.linalg.solve(Kw, rw)
     else:
         x = np.zeros((ns, 0, nrhs), dtype)
-    u = W @ x
-    qL, qR = AL @ x, AR @ x
-    gL = left.K @ qL - rL              # generalized force applied on the left part
-    gR = right.K @ qR - rR             # ... on the right part (left end)
+    u = cmul(W, x)
+    gL = mul(left.K, cmul(AL, x))      # generalized force applied on the left part
+    if left.r is not None:
+        gL = gL - left.r
+    gR = mul(right.K, cmul(AR, x))     # ... on the right part (left end)
+    if right.r is not None:
+        gR = gR - right.r
     # p_L (= internal [V, M] left of the junction) from G_L^T p_L = g_L and
     # G_R^T (f_j - p_L) = g_R
     A = np.vstack([GL.T, GR.T])
-    rhs = np.concatenate([gL, GR.T @ fj - gR], axis=1)
+    rhs = np.concatenate([gL, (cmul(GR.T, fj) if fj is not None else 0.0) - gR], axis=1)
     if A.shape[0] and np.linalg.matrix_rank(A, tol=1e-12) == 2:
-        p = np.linalg.pinv(A) @ rhs
+        p = cmul(np.linalg.pinv(A), rhs)
     else:
         p = np.full((ns, 2, nrhs), np.nan, dtype=dtype)
         if A.shape[0]:
             # determined combinations only; report the rest as undetermined (NaN)
             _, sv, vt = np.linalg.svd(A)
             rk = int(np.sum(sv > 1e-12))
+            full = cmul(np.linalg.pinv(A), rhs)
             for comp in range(2):
                 e = np.zeros(2)
                 e[comp] = 1.0
                 if np.linalg.norm(e - vt[:rk].T @ (vt[:rk] @ e)) < 1e-9:
-                    p[:, comp] = (np.linalg.pinv(A) @ rhs)[:, comp]
-    if station == 0:
+                    p[:, comp] = full[:, comp]
+    if station == 0 and fj is not None:
         p = p - fj                     # report the state inside the structure
     return u, p
 
