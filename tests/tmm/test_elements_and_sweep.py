@@ -9,8 +9,8 @@ from numpy.testing import assert_allclose
 
 from flexdyn.analysis.frequencies import natural_frequencies
 from flexdyn.analysis.frf import frequency_response
-from flexdyn.model import (ELEMENT_TYPES, Beam, Chain, Element, GroundSpring, Hinge, Pin,
-                           PointMass, RigidBody, Support, TimoshenkoBeam)
+from flexdyn.model import (ELEMENT_TYPES, Beam, Chain, Controller, Element, GroundSpring,
+                           Hinge, Joint, Pin, PointMass, RigidBody, Support, TimoshenkoBeam)
 from flexdyn.tmm.laplace import Laplace
 
 SAMPLES = [
@@ -23,6 +23,7 @@ SAMPLES = [
     Hinge(k_rot=40.0),
     Pin(),
     Support(),
+    Joint(controller=Controller.pid(kp=80.0), to="link", motor_inertia=0.01),
 ]
 
 

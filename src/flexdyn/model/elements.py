@@ -28,7 +28,7 @@ from flexdyn.tmm.laplace import Laplace
 from flexdyn.tmm.uniform import timoshenko_dynamic_stiffness, timoshenko_transfer
 
 __all__ = ["Element", "Member", "Beam", "TimoshenkoBeam", "PointMass", "RigidBody",
-           "GroundSpring", "Hinge", "Pin", "Support", "ELEMENT_TYPES"]
+           "GroundSpring", "Hinge", "Pin", "Support"]
 
 
 def _check(value, name, *, positive=False, nonneg=False):
@@ -438,9 +438,3 @@ class Support(Element):
 
     def sweep(self, state, lap):
         state.constrain((1.0, 0.0))
-
-
-ELEMENT_TYPES: dict[str, type[Element]] = {
-    cls.type_name: cls
-    for cls in (Beam, TimoshenkoBeam, PointMass, RigidBody, GroundSpring, Hinge, Pin, Support)
-}

@@ -16,6 +16,7 @@ from flexdyn.errors import ModelError
 from flexdyn.io.yamlio import load_yaml
 from flexdyn.model import elements as E
 from flexdyn.model.chain import Chain
+from flexdyn.model.joints import Controller, Joint, rigid_pd_joint
 from flexdyn.model.schema import ModelFile, validation_error_to_model_error
 from flexdyn.model.sections import Circle, Material, Rectangle, Tube, section_properties
 
@@ -72,6 +73,20 @@ def element_from_spec(spec) -> E.Element:
         return E.Pin()
     if t == "support":
         return E.Support()
+    if t == "joint":
+        c = spec.controller
+        if c.rigid_pd is not None:
+            # placeholder gains; set from the rigid inertia once the chain is known
+            ctrl = Controller.pid(kp=1.0, kd=1.0)
+            design = {"rigid_pd": c.rigid_pd.model_dump()}
+        elif c.num is not None:
+            ctrl, design = Controller(num=tuple(c.num), den=tuple(c.den),
+                                      allow_unstable=c.allow_unstable), None
+        else:
+            ctrl, design = Controller.pid(kp=c.kp or 0.0, kd=c.kd or 0.0, ki=c.ki or 0.0), None
+        return Joint(controller=ctrl, to=spec.to, motor_inertia=spec.motor_inertia,
+                     gear_ratio=spec.gear_ratio,
+                     shaft_stiffness=spec.shaft_stiffness or float("inf"), design=design)
     raise ModelError(f"unknown element type {t!r}")  # pragma: no cover - schema prevents
 
 
@@ -91,6 +106,9 @@ def chain_from_dict(data, *, source: str | None = None) -> Chain:
         except ModelError as exc:
             raise ModelError(exc.message, source=source, item=f"elements[{i}] ({es.type})",
                              field=exc.field) from None
+    for i, el in enumerate(elements):
+        if isinstance(el, Joint) and el.design and "rigid_pd" in el.design:
+            elements[i] = rigid_pd_joint(elements, i, **el.design["rigid_pd"])
     analyses = spec.analyses.model_dump(exclude_none=True) if spec.analyses else None
     return Chain(elements=elements, left=spec.boundary.left, right=spec.boundary.right,
                  name=spec.name, source=source, analyses=analyses)

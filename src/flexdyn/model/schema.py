@@ -119,6 +119,41 @@ class HingeSpec(_Strict):
     k_rot: Pos
 
 
+class RigidPDSpec(_Strict):
+    frequency_hz: Pos
+    damping_ratio: Pos
+
+
+class ControllerSpec(_Strict):
+    kp: NonNeg | None = None
+    kd: NonNeg | None = None
+    ki: NonNeg | None = None
+    num: Annotated[list[Real], Field(min_length=1)] | None = None
+    den: Annotated[list[Real], Field(min_length=1)] | None = None
+    allow_unstable: bool = False
+    rigid_pd: RigidPDSpec | None = None
+
+    @model_validator(mode="after")
+    def _one_form(self):
+        forms = [any(v is not None for v in (self.kp, self.kd, self.ki)),
+                 self.num is not None or self.den is not None,
+                 self.rigid_pd is not None]
+        if sum(forms) != 1:
+            raise ValueError("give exactly one of {kp, kd, ki}, {num, den} or {rigid_pd}")
+        if forms[1] and (self.num is None or self.den is None):
+            raise ValueError("a transfer function needs both 'num' and 'den'")
+        return self
+
+
+class JointSpec(_Strict):
+    type: Literal["joint"]
+    to: Literal["ground", "link"] = "ground"
+    controller: ControllerSpec
+    motor_inertia: NonNeg = 0.0
+    gear_ratio: Pos = 1.0
+    shaft_stiffness: Pos | None = None
+
+
 class PinSpec(_Strict):
     type: Literal["pin"]
 
@@ -129,7 +164,7 @@ class SupportSpec(_Strict):
 
 ElementSpec = Annotated[
     Union[BeamSpec, TimoshenkoSpec, MassSpec, RigidBodySpec, GroundSpringSpec, HingeSpec,
-          PinSpec, SupportSpec],
+          PinSpec, SupportSpec, JointSpec],
     Field(discriminator="type"),
 ]
 
@@ -174,7 +209,7 @@ _ALLOWED_ELEMENT_FIELDS = {
     "beam": sorted(BeamSpec.model_fields), "timoshenko_beam": sorted(TimoshenkoSpec.model_fields),
     "mass": sorted(MassSpec.model_fields), "rigid_body": sorted(RigidBodySpec.model_fields),
     "ground_spring": sorted(GroundSpringSpec.model_fields), "hinge": sorted(HingeSpec.model_fields),
-    "pin": ["type"], "support": ["type"],
+    "pin": ["type"], "support": ["type"], "joint": sorted(JointSpec.model_fields),
 }
 
 
@@ -194,7 +229,14 @@ def _describe_loc(loc, data):
         if rest and rest[0] == etype:
             rest = rest[1:]
         # drop discriminator tags of nested unions (section shapes)
-        cleaned = [str(p) for p in rest if p not in ("circle", "rectangle", "tube")]
+        cleaned = []
+        for p in rest:
+            if p in ("circle", "rectangle", "tube"):
+                continue
+            if isinstance(p, int) and cleaned:
+                cleaned[-1] += f"[{p}]"
+            else:
+                cleaned.append(str(p))
         item = f"elements[{idx}]" + (f" ({etype})" if isinstance(etype, str) else "")
         return item, ".".join(cleaned) or None
     if loc[0] == "analyses":

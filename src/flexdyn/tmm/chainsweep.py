@@ -21,8 +21,8 @@ from flexdyn.tmm.segments import group_short_members
 from flexdyn.tmm.small import cmul, inv2, mul
 from flexdyn.tmm.sweep import Q_MIRROR, SweepState
 
-__all__ = ["sweep_to", "count_below", "characteristic", "station_states", "solve",
-           "meeting_split"]
+__all__ = ["sweep_to", "count_below", "characteristic", "entire_characteristic",
+           "station_states", "solve", "meeting_split"]
 
 
 def sweep_to(chain, lap: Laplace, *, stop: int | None = None, count: bool = False,
@@ -90,9 +90,10 @@ def _intersection(left, right):
     return N[:nL], N[nL:]
 
 
-def _meet(chain, lap, *, count):
+def _meet(chain, lap, *, count, s2max=None):
     split, m, _ = meeting_split(chain)
-    s2max = float(np.max(np.abs(lap.s2))) if lap.n else 0.0
+    if s2max is None:
+        s2max = float(np.max(np.abs(lap.s2))) if lap.n else 0.0
     grouped, gmap = group_short_members(split.elements, s2max, count=count, keep=(m,))
     split, m = split.with_elements(grouped), int(gmap[m])
     n = split.n_elements
@@ -104,6 +105,8 @@ def _meet(chain, lap, *, count):
     total.count = left.count + right.count if count else None
     total.logdet = left.logdet + right.logdet
     total.phase = left.phase * right.phase
+    total.pole_logdet = left.pole_logdet + right.pole_logdet
+    total.pole_phase = left.pole_phase * right.pole_phase
     total._pivot(final)          # adds the meeting block's negatives and log|det|
     total.K = final[:, :0, :0]
     total.G = np.zeros((2, 0))
@@ -142,6 +145,32 @@ def characteristic(chain, lap: Laplace):
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         state = _meet(chain, lap, count=False)
     return state.phase, state.logdet
+
+
+def entire_characteristic(chain, lap: Laplace, *, s2max: float | None = None):
+    """``(phase, log|F|)`` of the entire characteristic function of the chain.
+
+    ``F(s) = det K(s) / prod_members det D_ab(s) * prod_joints D_Z(s)``. ``det K`` (the
+    global dynamic stiffness) is meromorphic: its poles are the members'
+    clamped-clamped eigenvalues, where ``D_ab = -T_uf^-1`` has poles too (so dividing
+    by ``det D_ab = 1 / det T_uf`` removes them and adds no zero), and the poles of the
+    joints' impedances ``Z = N_Z / D_Z``. ``F`` is entire and its zeros are exactly the
+    chain's eigenvalues. It does not depend on how members are split or grouped
+    (``det T_uf`` of a product factors through the condensed middle block), so
+    ``s2max`` (the grouping scale) only needs to be fixed for efficiency.
+    """
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        state = _meet(chain, lap, count=False, s2max=s2max)
+        logabs = state.logdet - state.pole_logdet
+        phase = state.phase * np.conj(state.pole_phase)
+        for el in chain.elements:
+            factor = getattr(el, "characteristic_factor", None)
+            if factor is not None:
+                v = factor(lap)
+                a = np.abs(v)
+                logabs = logabs + np.log(a)
+                phase = phase * np.where(a > 0, v / np.where(a > 0, a, 1.0), 0.0)
+    return phase, logabs
 
 
 def _mirror_loads(loads, n):

@@ -112,6 +112,10 @@ class SweepState:
         self.count = np.zeros(n, dtype=np.int64) if count else None
         self.logdet = np.zeros(n)
         self.phase = np.ones(n, dtype=self.dtype)
+        # product of det(D_ab) of the members (their poles), for the entire
+        # characteristic function det(K) / prod det(D_ab) (= det(K) prod det(T_uf))
+        self.pole_logdet = np.zeros(n)
+        self.pole_phase = np.ones(n, dtype=self.dtype)
         self.element_index = 0  # set by the caller, for messages
         # With ``record``, the eliminations are kept for back-substitution:
         #   ("T", T)              q_old = T q_new
@@ -253,6 +257,13 @@ class SweepState:
         Daa, Dab = D[:, 0:2, 0:2], D[:, 0:2, 2:4]
         Dbb = D[:, 2:4, 2:4]
         self.add_count(J0)
+        if not self.lap.real:
+            dab = det2(Dab)
+            adab = np.abs(dab)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                self.pole_logdet = self.pole_logdet + np.log(adab)
+                self.pole_phase = self.pole_phase * np.where(adab > 0, dab / np.where(
+                    adab > 0, adab, 1.0), 0.0)
         if self.nq == 0:
             if self.ops is not None:
                 self.ops.append(("X", 0))
