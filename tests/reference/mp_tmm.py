@@ -181,3 +181,93 @@ def refine_root(chain, omega_guess, *, rel=1e-10):
 
 def sign(chain, omega):
     return int(mp.sign(determinant(chain, omega)))
+
+
+# ----------------------------------------------------------------- complex s (damped)
+def _s_member_T(el, s):
+    f = 1 + mp.mpf(getattr(el, "kelvin_voigt", 0.0)) * s
+    EI = mp.mpf(el.EI) * f
+    q = mp.mpf(el.mass_per_length) * s * s + mp.mpf(getattr(el, "damping_per_length", 0.0)) * s
+    A = mp.matrix(4, 4)
+    A[0, 1] = 1
+    A[1, 2] = 1 / EI
+    A[2, 3] = -1
+    A[3, 0] = q
+    if isinstance(el, E.TimoshenkoBeam):
+        A[0, 3] = 1 / (mp.mpf(el.kGA) * f)
+        A[2, 1] = mp.mpf(el.rotary_inertia_per_length) * s * s
+        return mp.expm(A * mp.mpf(el.length))
+    beta = (-q / EI) ** mp.mpf(0.25)
+    x = beta * mp.mpf(el.length)
+    C, c, S, sn = mp.cosh(x), mp.cos(x), mp.sinh(x), mp.sin(x)
+    A2 = A * A
+    return ((C + c) / 2) * mp.eye(4) + ((S + sn) / (2 * beta)) * A + \
+        ((C - c) / (2 * beta**2)) * A2 + ((S - sn) / (2 * beta**3)) * A2 * A
+
+
+def _impedance(joint, s):
+    N, D = joint.impedance_polys()
+    return mp.polyval([mp.mpf(float(v)) for v in N], s) / mp.polyval([mp.mpf(float(v)) for v in D], s)
+
+
+def _s_transfer(el, s):
+    from flexdyn.model.joints import Joint
+
+    if isinstance(el, (E.Beam, E.TimoshenkoBeam)):
+        return _s_member_T(el, s)
+    if isinstance(el, E.PointMass):
+        return _point_T([[mp.mpf(el.mass) * s * s, 0], [0, mp.mpf(el.inertia) * s * s]])
+    if isinstance(el, E.GroundSpring):
+        return _point_T([[mp.mpf(el.k) + mp.mpf(el.c) * s, 0],
+                         [0, mp.mpf(el.k_rot) + mp.mpf(el.c_rot) * s]])
+    if isinstance(el, E.Hinge):
+        T = mp.eye(4)
+        T[1, 2] = 1 / mp.mpf(el.k_rot)
+        return T
+    if isinstance(el, Joint):
+        Z = _impedance(el, s)
+        if el.to == "ground":
+            return _point_T([[0, 0], [0, Z]])
+        T = mp.eye(4)
+        T[1, 2] = 1 / Z
+        return T
+    if isinstance(el, E.RigidBody):
+        return _transfer(el, -s * s)
+    raise TypeError(el)
+
+
+def determinant_s(chain, s, dps=50):
+    """Frequency determinant at complex ``s`` (damped and controlled chains)."""
+    with mp.workdps(dps):
+        s = mp.mpc(s)
+        free = _LEFT_FREE[chain.left]
+        Z = mp.matrix(4, 2)
+        Z[free[0], 0] = 1
+        Z[free[1], 1] = 1
+        rows = []
+        for el in chain.elements:
+            if isinstance(el, (E.Pin, E.Support)):
+                rows.append([Z[2 if isinstance(el, E.Pin) else 0, j] for j in range(Z.cols)])
+                Zn = mp.matrix(4, Z.cols + 1)
+                for i in range(4):
+                    for j in range(Z.cols):
+                        Zn[i, j] = Z[i, j]
+                Zn[1 if isinstance(el, E.Pin) else 3, Z.cols] = 1
+                Z = Zn
+                continue
+            Z = _s_transfer(el, s) * Z
+        for i in _ZERO[chain.right]:
+            rows.append([Z[i, j] for j in range(Z.cols)])
+        n = Z.cols
+        M = mp.matrix(n, n)
+        for r, row in enumerate(rows):
+            for j, v in enumerate(row):
+                M[r, j] = v
+        return mp.det(M)
+
+
+def complex_root(chain, guess, dps=50):
+    """Root of the complex determinant near ``guess`` (mpmath secant), as a Python complex."""
+    with mp.workdps(dps):
+        r = mp.findroot(lambda z: determinant_s(chain, z, dps), mp.mpc(guess), tol=mp.mpf(10) ** (-30))
+        return complex(r)

@@ -118,7 +118,8 @@ def eigenvalues(chain, *, region) -> Eigenvalues:
     [(-0.061812+3.515472j)]
     """
     t = time.perf_counter()
-    res = roots_in_rectangle(characteristic_function(chain, region), tuple(region))
+    res = roots_in_rectangle(characteristic_function(chain, region), tuple(region),
+                             conjugate_symmetric=True)
     vals, mult, boxes = [], [], []
     for r in res.roots:
         for _ in range(r.multiplicity):

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import ClassVar
 
 import numpy as np
@@ -137,8 +138,15 @@ class Joint(Element):
     def damped(self) -> bool:
         return not self.controller.static
 
+    @cached_property
+    def _polys(self):
+        return self._impedance_polys()
+
     def impedance_polys(self):
         """``(N_Z, D_Z)``: the rotational impedance ``Z = N_Z / D_Z`` as polynomials in s."""
+        return self._polys
+
+    def _impedance_polys(self):
         num = np.array(self.controller.num)
         den = np.array(self.controller.den)
         n2 = self.gear_ratio**2

@@ -64,7 +64,7 @@ def _edges(box):
     return [(corners[i], corners[(i + 1) % 4]) for i in range(4)]
 
 
-def winding_number(F, boxes, *, n0=32, max_points=40000):
+def winding_number(F, boxes, *, n0=32, max_points=40000, samples=None):
     """Winding numbers of ``F`` along the boundaries of several rectangles (batched).
 
     Samples are refined until every step of ``arg F`` is below ``pi/8``; then every
@@ -75,6 +75,7 @@ def winding_number(F, boxes, *, n0=32, max_points=40000):
     F = F if isinstance(F, _Counter) else _Counter(F)
     params = [np.linspace(0.0, 4.0, 4 * n0 + 1) for _ in boxes]
     cache = [np.full(p.size, np.nan, complex) for p in params]
+    logs = [np.full(p.size, np.nan) for p in params]
     verified = [None] * len(boxes)        # count at the previous (coarser) acceptance
     out = np.full(len(boxes), -1, dtype=int)
     pending = list(range(len(boxes)))
@@ -93,6 +94,7 @@ def winding_number(F, boxes, *, n0=32, max_points=40000):
             p = ph[k:k + m]
             bad = ~np.isfinite(p) | ~np.isfinite(la[k:k + m]) | (np.abs(p) == 0)
             cache[b][ii] = np.where(bad, 0.0, p)
+            logs[b][ii] = la[k:k + m]
             k += m
             vals = cache[b]
             if np.any(vals == 0):
@@ -109,6 +111,8 @@ def winding_number(F, boxes, *, n0=32, max_points=40000):
                 count = int(round(total))
                 if abs(total - count) < 1e-3 and verified[b] == count:
                     out[b] = count
+                    if samples is not None:
+                        samples[b] = (_point(boxes[b], t), vals, logs[b])
                     continue
                 verified[b] = count if abs(total - count) < 1e-3 else None
                 big = np.ones(d.size, bool)      # verification: halve every interval
@@ -119,9 +123,18 @@ def winding_number(F, boxes, *, n0=32, max_points=40000):
             order = np.argsort(newt)
             params[b] = newt[order]
             cache[b] = np.concatenate([vals, np.full(mids.size, np.nan, complex)])[order]
+            logs[b] = np.concatenate([logs[b], np.full(mids.size, np.nan)])[order]
             nxt.append(b)
         pending = nxt
     return out
+
+
+def _moment_estimate(sample):
+    """Root of a box holding one root: (1/2 pi i) closed-integral s dlog F, from samples."""
+    z, ph, la = sample
+    dlog = (la[1:] - la[:-1]) + 1j * np.angle(ph[1:] / ph[:-1])
+    zm = 0.5 * (z[1:] + z[:-1])
+    return complex(np.sum(zm * dlog) / (2j * np.pi))
 
 
 def _point(box, t):
@@ -144,16 +157,22 @@ def _split(box, frac=0.5 + 1.0 / 64):
     return [(x0, xm, y0, ym), (xm, x1, y0, ym), (x0, xm, ym, y1), (xm, x1, ym, y1)]
 
 
-def _secant(F, boxes, *, max_iter=60):
-    """Secant iterations from each box's centre; returns roots and success flags."""
+def _secant(F, boxes, *, max_iter=60, starts=None):
+    """Secant iterations from each box's centre (or ``starts``); returns roots and flags."""
     with np.errstate(all="ignore"):
-        return _secant_impl(F, boxes, max_iter=max_iter)
+        return _secant_impl(F, boxes, max_iter=max_iter, starts=starts)
 
 
-def _secant_impl(F, boxes, *, max_iter):
+def _secant_impl(F, boxes, *, max_iter, starts):
     boxes = list(boxes)
     c = np.array([complex(0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3])) for b in boxes])
     size = np.array([max(b[1] - b[0], b[3] - b[2]) for b in boxes])
+    if starts is not None:
+        st = np.array(starts, dtype=complex)
+        ok = np.isfinite(st) & np.array([b[0] <= z.real <= b[1] and b[2] <= z.imag <= b[3]
+                                         for b, z in zip(boxes, st)])
+        c = np.where(ok, st, c)
+        size = np.where(ok, 1e-3 * size, size)
     s0 = c
     s1 = c + 0.05 * size * (1 + 0.5j)
     ph0, la0 = F(s0)
@@ -193,8 +212,12 @@ def _secant_impl(F, boxes, *, max_iter):
     return s1, done & inside & np.isfinite(s1), iters
 
 
-def roots_in_rectangle(F, region, *, min_size=None, max_boxes=20000) -> RootSearch:
+def roots_in_rectangle(F, region, *, min_size=None, max_boxes=20000,
+                       conjugate_symmetric=False) -> RootSearch:
     """Every root of the entire function ``F`` in ``region = (re_min, re_max, im_min, im_max)``.
+
+    With ``conjugate_symmetric`` (``F(conj s) = conj F(s)``, real coefficients) a simple
+    root whose conjugate lies in its own certifying box is exactly real.
 
     Raises
     ------
@@ -212,7 +235,9 @@ def roots_in_rectangle(F, region, *, min_size=None, max_boxes=20000) -> RootSear
     scale = max(span, abs(x0), abs(x1), abs(y0), abs(y1))
     min_size = min_size if min_size is not None else 1e-11 * scale
     box = (x0, x1, y0, y1)
-    total = int(winding_number(F, [box])[0])
+    samples = {}
+    total = int(winding_number(F, [box], samples=samples)[0])
+    sample_of = {box: samples.get(0)}
     if total < 0:
         raise ConvergenceError(f"a root lies on (or extremely close to) the boundary of the "
                                f"region {region!r}", status="root-on-boundary",
@@ -228,8 +253,14 @@ def roots_in_rectangle(F, region, *, min_size=None, max_boxes=20000) -> RootSear
         singles = [b for b, n in active if n == 1]
         accepted = set()
         if singles:
-            z, ok, it = _secant(F, singles)
+            starts = [(_moment_estimate(sample_of[b]) if sample_of.get(b) is not None
+                       else np.nan) for b in singles]
+            z, ok, it = _secant(F, singles, starts=starts)
             for b, zz, good, k in zip(singles, z, ok, it):
+                if good and conjugate_symmetric and abs(zz.imag) < min(-b[2], b[3]):
+                    # F(conj s) = conj F(s): the conjugate of zz is in the same box, whose
+                    # winding number is one, so the root is real
+                    zz = complex(zz.real, 0.0)
                 if good:
                     roots.append(ComplexRoot(value=complex(zz), multiplicity=1, box=b,
                                              iterations=int(k)))
@@ -244,9 +275,13 @@ def roots_in_rectangle(F, region, *, min_size=None, max_boxes=20000) -> RootSear
                 continue
             for frac in (0.5 + 1.0 / 64, 0.5 - 1.0 / 37, 0.5 + 1.0 / 11):
                 kids = _split(b, frac)
-                w = winding_number(F, kids)
+                ks = {}
+                w = winding_number(F, kids, samples=ks)
                 if np.all(w >= 0) and int(np.sum(w)) == n:
-                    children.extend((k, int(m)) for k, m in zip(kids, w) if m > 0)
+                    for i, (k, m) in enumerate(zip(kids, w)):
+                        if m > 0:
+                            children.append((k, int(m)))
+                            sample_of[k] = ks.get(i)
                     break
             else:
                 raise ConvergenceError(f"could not split the rectangle {b} holding {n} roots",

@@ -14,6 +14,8 @@ forming a product of transfer matrices, so it is exact at any frequency.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from flexdyn.tmm.laplace import Laplace
@@ -79,7 +81,13 @@ def meeting_split(chain):
 
 def _intersection(left, right):
     """Coordinates of the meeting station seen from both sides: u = GL AL x = GR AR x."""
-    GL, GR = left.G, Q_MIRROR @ right.G
+    return _intersection_of(left.G.tobytes(), left.G.shape, right.G.tobytes(), right.G.shape)
+
+
+@lru_cache(maxsize=256)
+def _intersection_of(gl, gl_shape, gr, gr_shape):
+    GL = np.frombuffer(gl).reshape(gl_shape)
+    GR = Q_MIRROR @ np.frombuffer(gr).reshape(gr_shape)
     nL = GL.shape[1]
     Mt = np.hstack([GL, -GR])
     if Mt.shape[1]:
@@ -90,15 +98,24 @@ def _intersection(left, right):
     return N[:nL], N[nL:]
 
 
-def _meet(chain, lap, *, count, s2max=None):
+@lru_cache(maxsize=64)
+def _computational(chain, s2max, count):
+    """Meeting split and grouping of a chain for a frequency scale (cached per chain)."""
     split, m, _ = meeting_split(chain)
-    if s2max is None:
-        s2max = float(np.max(np.abs(lap.s2))) if lap.n else 0.0
     grouped, gmap = group_short_members(split.elements, s2max, count=count, keep=(m,))
     split, m = split.with_elements(grouped), int(gmap[m])
+    return split, split.mirrored(), m
+
+
+def _meet(chain, lap, *, count, s2max=None):
+    if s2max is None:
+        s2max = float(np.max(np.abs(lap.s2))) if lap.n else 0.0
+    # round the scale up to a power of two so that nearby batches share the grouping
+    s2max = 2.0 ** np.ceil(np.log2(s2max)) if s2max > 0 else 0.0
+    split, mirror, m = _computational(chain, s2max, count)
     n = split.n_elements
     left = sweep_to(split, lap, stop=m, count=count)
-    right = sweep_to(split.mirrored(), lap, stop=n - m, count=count)
+    right = sweep_to(mirror, lap, stop=n - m, count=count)
     AL, AR = _intersection(left, right)
     final = AL.T @ left.K @ AL + AR.T @ right.K @ AR
     total = left.copy()

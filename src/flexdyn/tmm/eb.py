@@ -60,11 +60,14 @@ _SH_M_S = _coef(lambda k: 2.0 / factorial(4 * k + 3))                           
 _CH_M_C = _coef(lambda k: 2.0 / factorial(4 * k + 2))                               # /lambda^2
 
 
-def _poly(coef, mu):
-    out = np.zeros_like(mu)
-    for c in coef[::-1]:
-        out = out * mu + c
-    return out
+_SERIES = np.stack([_DELTA, _CS_P_SC, _S_S, _SH_P_S, _CH_M_C, _SC_M_CS, _SH_M_S])
+_POWERS = np.arange(_NTERMS)
+
+
+def _series_all(mu):
+    """All seven power series at once: ``_SERIES @ [mu^0 .. mu^9]``."""
+    P = mu[None, :] ** _POWERS[:, None]
+    return _SERIES @ P
 
 
 def eb_stiffness_normalized(mu):
@@ -90,14 +93,16 @@ def eb_stiffness_normalized(mu):
     if all_small:
         small = Ellipsis
     if any_small:
-        m = mu[small]
-        den = _poly(_DELTA, m)                                   # delta / mu
-        d[0][small] = _poly(_CS_P_SC, m) / den                    # lambda^4 (.)/delta
-        d[1][small] = _poly(_S_S, m) / den
-        d[2][small] = -_poly(_SH_P_S, m) / den
-        d[3][small] = _poly(_CH_M_C, m) / den
-        d[4][small] = _poly(_SC_M_CS, m) / den
-        d[5][small] = _poly(_SH_M_S, m) / den
+        m = np.ravel(mu[small])
+        ser = _series_all(m)
+        den = ser[0]                                             # delta / mu
+        shape = mu[small].shape
+        d[0][small] = (ser[1] / den).reshape(shape)              # lambda^4 (.)/delta
+        d[1][small] = (ser[2] / den).reshape(shape)
+        d[2][small] = (-ser[3] / den).reshape(shape)
+        d[3][small] = (ser[4] / den).reshape(shape)
+        d[4][small] = (ser[5] / den).reshape(shape)
+        d[5][small] = (ser[6] / den).reshape(shape)
     if not all_small:
         big = Ellipsis if not any_small else ~small
         m = mu[big]
