@@ -236,8 +236,16 @@ def _s_transfer(el, s):
     raise TypeError(el)
 
 
-def determinant_s(chain, s, dps=50):
-    """Frequency determinant at complex ``s`` (damped and controlled chains)."""
+def determinant_s(chain, s, dps=50, entire=False):
+    """Frequency determinant at complex ``s`` (damped and controlled chains).
+
+    With ``entire`` it is multiplied by the denominators of the joints' entries (``D_Z``
+    of base joints, whose ``Z`` appears; ``N_Z`` of elbow joints, whose ``1/Z`` appears)
+    so that it has no poles and its winding number counts eigenvalues.
+    """
+    from flexdyn.model.joints import Joint
+
+    factor = 1
     with mp.workdps(dps):
         s = mp.mpc(s)
         free = _LEFT_FREE[chain.left]
@@ -256,6 +264,10 @@ def determinant_s(chain, s, dps=50):
                 Z = Zn
                 continue
             Z = _s_transfer(el, s) * Z
+            if entire and isinstance(el, Joint):
+                N, D = el.impedance_polys()
+                poly = D if el.to == "ground" else N
+                factor *= mp.polyval([mp.mpf(float(v)) for v in poly], s)
         for i in _ZERO[chain.right]:
             rows.append([Z[i, j] for j in range(Z.cols)])
         n = Z.cols
@@ -263,11 +275,13 @@ def determinant_s(chain, s, dps=50):
         for r, row in enumerate(rows):
             for j, v in enumerate(row):
                 M[r, j] = v
-        return mp.det(M)
+        return mp.det(M) * factor
 
 
 def complex_root(chain, guess, dps=50):
     """Root of the complex determinant near ``guess`` (mpmath secant), as a Python complex."""
     with mp.workdps(dps):
-        r = mp.findroot(lambda z: determinant_s(chain, z, dps), mp.mpc(guess), tol=mp.mpf(10) ** (-30))
+        g = mp.mpc(guess)
+        r = mp.findroot(lambda z: determinant_s(chain, z, dps), (g, g * (1 + mp.mpf(10) ** -7)),
+                        solver="secant", tol=mp.mpf(10) ** (-30))
         return complex(r)

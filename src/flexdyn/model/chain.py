@@ -82,8 +82,22 @@ class Chain:
                 isinstance(el, GroundSpring) and el.k_rot == 0 and el.c_rot == 0) or isinstance(
                 el, Support)
 
-        # a pin whose slope on one side is attached to nothing rotationally
+        from flexdyn.model.joints import Joint
+
+        # a pin (or an elbow joint) whose slope on one side is attached to nothing
         for i, el in enumerate(els):
+            if isinstance(el, Joint) and el.to == "link":
+                j = i + 1
+                while j < n and neutral(els[j]):
+                    j += 1
+                k = i - 1
+                while k >= 0 and neutral(els[k]):
+                    k -= 1
+                if (j >= n and self.right in ("free", "pinned")) or (
+                        k < 0 and self.left in ("free", "pinned")):
+                    raise self._err(i, "an elbow joint (to: link) at a free end drives nothing; "
+                                       "use to: ground at a supported base, or add the link")
+                continue
             if not isinstance(el, Pin):
                 continue
             j = i - 1
