@@ -49,10 +49,30 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+# options whose values may start with "-" (e.g. --region -60:1:-1:150)
+_NEGATIVE_OK = ("--region", "--eigenvalues", "--omega", "--param")
+
+
+def _join_negative_values(argv):
+    out = []
+    i = 0
+    while i < len(argv):
+        a = argv[i]
+        if a in _NEGATIVE_OK and i + 1 < len(argv) and argv[i + 1].startswith("-") \
+                and ":" in argv[i + 1]:
+            out.append(f"{a}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = parser.parse_args(_join_negative_values(argv))
     try:
         status = args.func(args)
     except InputError as exc:

@@ -98,3 +98,36 @@ def mode_shapes(shapes, *, title=None, quantities=("w",)):
     axes[0, 0].set_title(title or f"{shapes.model_name}: mode shapes")
     fig.tight_layout()
     return fig
+
+
+def time_response(resp, *, title=None, ax=None):
+    """Impulse or step response against time, with its error estimate."""
+    plt = pyplot()
+    fig, ax = (ax.figure, ax) if ax is not None else plt.subplots(figsize=(7, 3.6))
+    ax.plot(resp.t, resp.y, lw=1.3)
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel(f"{resp.label} [{resp.units}]")
+    ax.set_title(title or f"{resp.model_name}: {resp.kind} response (error estimate "
+                 f"{resp.error_estimate:.1e})")
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def eigenvalue_map(ev, *, title=None, ax=None, hz=False):
+    """Eigenvalues in the s-plane with the search region."""
+    plt = pyplot()
+    fig, ax = (ax.figure, ax) if ax is not None else plt.subplots(figsize=(6, 5))
+    k = 1 / (2 * np.pi) if hz else 1.0
+    ax.plot(ev.values.real * k, ev.values.imag * k, "x", ms=8, mew=2)
+    x0, x1, y0, y1 = (v * k for v in ev.region)
+    ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], color="0.6", lw=0.8)
+    ax.axvline(0, color="k", lw=0.5)
+    unit = "Hz" if hz else "rad/s"
+    ax.set_xlabel(f"Re s [{unit}]")
+    ax.set_ylabel(f"Im s [{unit}]")
+    ax.set_title(title or f"{ev.model_name}: {len(ev.values)} certified eigenvalues")
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    return fig

@@ -249,7 +249,9 @@ def roots_in_rectangle(F, region, *, min_size=None, max_boxes=20000,
         rounds += 1
         if rounds > 200 or len(active) > max_boxes:
             raise ConvergenceError("the root search did not separate the roots",
-                                   status="no-separation")
+                                   status="no-separation",
+                                   advice="too many or too close eigenvalues in the region "
+                                          "(an accumulation point?); shrink the region")
         singles = [b for b, n in active if n == 1]
         accepted = set()
         if singles:
@@ -273,21 +275,42 @@ def roots_in_rectangle(F, region, *, min_size=None, max_boxes=20000,
                 c = complex(0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3]))
                 roots.append(ComplexRoot(value=c, multiplicity=n, box=b, iterations=0))
                 continue
-            for frac in (0.5 + 1.0 / 64, 0.5 - 1.0 / 37, 0.5 + 1.0 / 11):
-                kids = _split(b, frac)
-                ks = {}
-                w = winding_number(F, kids, samples=ks)
-                if np.all(w >= 0) and int(np.sum(w)) == n:
-                    for i, (k, m) in enumerate(zip(kids, w)):
-                        if m > 0:
-                            children.append((k, int(m)))
-                            sample_of[k] = ks.get(i)
+            placed = False
+            for dense in (1, 4):
+                n_here = n if dense == 1 else int(winding_number(F, [b], n0=32 * dense)[0])
+                for frac in (0.5 + 1.0 / 64, 0.5 - 1.0 / 37, 0.5 + 1.0 / 11):
+                    kids = _split(b, frac)
+                    ks = {}
+                    w = winding_number(F, kids, samples=ks, n0=32 * dense)
+                    if np.all(w >= 0) and int(np.sum(w)) == n_here:
+                        for i, (k, m) in enumerate(zip(kids, w)):
+                            if m > 0:
+                                children.append((k, int(m)))
+                                sample_of[k] = ks.get(i)
+                        if n_here != n:
+                            if b == box:
+                                total = n_here
+                            else:
+                                raise ConvergenceError(
+                                    "inconsistent root counts between a rectangle and its "
+                                    "parts", status="inconsistent-count",
+                                    advice="the function varies too fast; shrink the region")
+                        placed = True
+                        break
+                if placed:
                     break
-            else:
-                raise ConvergenceError(f"could not split the rectangle {b} holding {n} roots",
-                                       status="no-separation")
+            if not placed:
+                raise ConvergenceError(
+                    f"the root counts of the rectangle Re [{b[0]:.6g}, {b[1]:.6g}] x Im "
+                    f"[{b[2]:.6g}, {b[3]:.6g}] and of its parts disagree",
+                    status="inconsistent-count",
+                    advice="an accumulation point of eigenvalues (e.g. s = -1/eta for "
+                           "Kelvin-Voigt damping) or a root close to the boundary; move or "
+                           "shrink the region")
         active = children
     roots.sort(key=lambda r: (r.value.imag, r.value.real))
-    assert sum(r.multiplicity for r in roots) == total
+    if sum(r.multiplicity for r in roots) != total:
+        raise ConvergenceError("the roots found do not add up to the winding number",
+                               status="inconsistent-count")
     return RootSearch(roots=tuple(roots), winding_number=total, evaluations=F.n,
                       region=(x0, x1, y0, y1))
