@@ -198,8 +198,16 @@ class Chain:
         ground springs and hinges (``dpsi = 0``) are linear constraints on
         ``(w0, psi0, dpsi_1..)``; the count is the dimension of their null space.
         """
+        from flexdyn.model.joints import Joint
+
+        def static_z(el):
+            N, D = el.impedance_polys()
+            d0 = np.polyval(D, 0.0)
+            return np.inf if d0 == 0 else np.polyval(N, 0.0) / d0
+
         L = max(self.total_length, 1e-300)
-        pins = [i for i, el in enumerate(self.elements) if isinstance(el, Pin)]
+        pins = [i for i, el in enumerate(self.elements) if isinstance(el, Pin) or (
+            isinstance(el, Joint) and el.to == "link" and static_z(el) == 0)]
         npar = 2 + len(pins)
         rows = []
         x = 0.0
@@ -221,8 +229,10 @@ class Chain:
         for comp in bc[self.left]:
             rows.append(state_row(0.0, comp))
         for i, el in enumerate(self.elements):
-            if isinstance(el, Pin):
+            if i in pins:
                 active.append((pins.index(i), x))
+            elif isinstance(el, Joint) and el.to == "ground" and static_z(el) != 0:
+                rows.append(state_row(x, "psi"))
             elif isinstance(el, Support):
                 rows.append(state_row(x, "w"))
             elif isinstance(el, GroundSpring):
