@@ -131,3 +131,28 @@ def eigenvalue_map(ev, *, title=None, ax=None, hz=False):
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
     return fig
+
+
+def root_locus(sweep, *, title=None, ax=None, hz=False, annotate=True):
+    """Connected eigenvalue loci of a parameter sweep (upper half plane)."""
+    plt = pyplot()
+    fig, ax = (ax.figure, ax) if ax is not None else plt.subplots(figsize=(6.5, 5))
+    k = 1 / (2 * np.pi) if hz else 1.0
+    for L in sweep.loci:
+        ok = np.isfinite(L)
+        if not np.any(ok):
+            continue
+        line, = ax.plot(L.real[ok] * k, L.imag[ok] * k, "-", lw=1.0)
+        ax.plot(L.real[ok] * k, L.imag[ok] * k, ".", color=line.get_color(), ms=5)
+        i0 = np.flatnonzero(ok)[0]
+        ax.plot(L.real[i0] * k, L.imag[i0] * k, "o", mfc="none", color=line.get_color(), ms=7)
+    ax.axvline(0, color="k", lw=0.5)
+    unit = "Hz" if hz else "rad/s"
+    ax.set_xlabel(f"Re s [{unit}]")
+    ax.set_ylabel(f"Im s [{unit}]")
+    v = sweep.values
+    ax.set_title(title or f"{sweep.model_name}: root locus, {sweep.path} = {v[0]:g} (o) to "
+                 f"{v[-1]:g}", fontsize=10)
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    return fig
