@@ -1,0 +1,81 @@
+"""Figures for :mod:`flexdyn.lumped` results (FRFs, mode shapes, time histories)."""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from flexdyn.plotting import pyplot
+
+__all__ = ["plot_frf", "plot_modes", "plot_time_histories"]
+
+
+def _axes(ax, **kw):
+    if ax is not None:
+        return ax.figure, ax
+    plt = pyplot()
+    fig, ax = plt.subplots(**kw)
+    return fig, ax
+
+
+def plot_frf(result, *, ax=None, output: int | None = None, input: int | None = None):
+    """Magnitude of a :class:`flexdyn.lumped.response.FRFResult` on log axes.
+
+    All output/input pairs are drawn unless ``output``/``input`` select one; natural
+    frequencies are marked by dotted vertical lines. Returns the figure.
+    """
+    fig, ax = _axes(ax, figsize=(7, 4.2))
+    outs = range(result.values.shape[1]) if output is None else [output]
+    ins = range(result.values.shape[2]) if input is None else [input]
+    for i in outs:
+        for j in ins:
+            ax.loglog(result.omega, np.abs(result.values[:, i, j]),
+                      label=f"{result.outputs[i]} / {result.inputs[j]}")
+    for w in result.natural_frequencies:
+        ax.axvline(w, color="0.7", lw=0.7, ls=":")
+    ax.set_xlabel("frequency ω [rad/s]")
+    ax.set_ylabel("|displacement / force|")
+    ax.set_title(f"{result.name}: receptance")
+    if result.values.shape[1] * result.values.shape[2] <= 12:
+        ax.legend(fontsize=7, ncol=2)
+    ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def plot_modes(result, *, ax=None, modes: Sequence[int] | None = None):
+    """Mode shapes of a :class:`flexdyn.lumped.modal.ModalResult` against coordinate index."""
+    fig, ax = _axes(ax, figsize=(7, 4.2))
+    idx = range(result.n) if modes is None else modes
+    x = np.arange(1, result.n + 1)
+    for i in idx:
+        w = result.omega[i]
+        label = f"mode {i + 1}: ω = {w:.5g}" if np.isfinite(w) else f"mode {i + 1}: divergent"
+        ax.plot(x, result.modes[:, i], marker="o", label=label)
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set_xticks(x)
+    ax.set_xticklabels(result.system.dofs, rotation=45 if result.n > 6 else 0, fontsize=8)
+    ax.set_ylabel("mass-normalized amplitude")
+    ax.set_title(f"{result.system.name}: mode shapes")
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    return fig
+
+
+def plot_time_histories(t, series: dict, *, title: str = "", ylabel: str = "",
+                        ax=None, hlines: Sequence[float] = ()):
+    """Plot named time series ``{label: values}`` on one axis; returns the figure."""
+    fig, ax = _axes(ax, figsize=(7, 4.2))
+    for label, y in series.items():
+        ax.plot(t, y, label=label)
+    for h in hlines:
+        ax.axhline(h, color="r", lw=0.8, ls="--")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    if len(series) > 1:
+        ax.legend(fontsize=8)
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    return fig
