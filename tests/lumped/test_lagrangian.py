@@ -84,7 +84,8 @@ def test_crane_linearization_table_3_1_and_finite_differences():
     real = np.sort(lam5[np.abs(lam5.imag) < 1e-9].real)
     assert_allclose(real, [-399.979, -0.01395, 0], rtol=4e-4, atol=1e-9)  # as printed (4 figures)
     cpx = lam5[lam5.imag > 1e-9][0]
-    assert_allclose([cpx.real, cpx.imag], [-0.0035, 2.7125], rtol=2e-3)
+    assert_allclose(cpx.real, -0.0035, atol=5e-5)  # printed to two figures
+    assert_allclose(cpx.imag, 2.7125, rtol=2e-5)
     # Jacobians against central finite differences of the nonlinear right-hand side
     x0 = np.array([0.3, 0.2, 0.1, -0.2, 1.0])
     u0 = np.array([5.0])
