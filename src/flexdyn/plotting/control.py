@@ -1,0 +1,91 @@
+"""Figures for :mod:`flexdyn.control` results (closed-loop histories, pole maps, sweeps)."""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from flexdyn.plotting import pyplot
+
+__all__ = ["plot_closed_loop", "plot_poles", "plot_sweep"]
+
+
+def plot_closed_loop(result, *, states: Sequence | None = None, degrees: Sequence = (),
+                     limit: float | None = None):
+    """Selected states (top) and the applied input (bottom) of a ``ClosedLoopResult``.
+
+    ``degrees`` lists states shown in degrees; ``limit`` draws ±limit on the input axis.
+    Reference trajectories and observer estimates are overlaid when present.
+    """
+    plt = pyplot()
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    names = list(result.state_names) if states is None else list(states)
+    for name in names:
+        i = result.state_names.index(name) if not isinstance(name, int) else name
+        label = result.state_names[i]
+        scale = 180 / np.pi if label in degrees else 1.0
+        unit = " [deg]" if label in degrees else ""
+        line, = ax1.plot(result.t, scale * result.x[:, i], label=label + unit)
+        if result.x_ref is not None:
+            ax1.plot(result.t, scale * result.x_ref[:, i], ls="--", color=line.get_color(),
+                     lw=0.9, label=f"{label} reference")
+        if result.xhat is not None:
+            ax1.plot(result.t, scale * result.xhat[:, i], ls=":", color=line.get_color(),
+                     lw=0.9, label=f"{label} estimate (deviation)")
+    ax1.legend(fontsize=7, ncol=2)
+    ax1.grid(True, alpha=0.3)
+    ax1.set_title(result.title)
+    for j, name in enumerate(result.input_names):
+        ax2.plot(result.t, result.u[:, j], label=f"{name} applied")
+        if not np.allclose(result.u[:, j], result.u_design[:, j]):
+            ax2.plot(result.t, result.u_design[:, j], ls="--", lw=0.8, label=f"{name} design")
+    if limit is not None:
+        for s in (-1, 1):
+            ax2.axhline(s * limit, color="r", lw=0.8, ls="--")
+    ax2.set_xlabel("time [s]")
+    ax2.set_ylabel("input")
+    ax2.grid(True, alpha=0.3)
+    ax2.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def plot_poles(groups: dict, *, title: str = "", ax=None):
+    """Pole map: ``{label: complex array}`` in the complex plane."""
+    plt = pyplot()
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(5.5, 5))
+    else:
+        fig = ax.figure
+    markers = "xo+sd^v"
+    for k, (label, p) in enumerate(groups.items()):
+        p = np.asarray(p)
+        ax.plot(p.real, p.imag, markers[k % len(markers)], label=label, ms=8, mfc="none")
+    ax.axvline(0, color="k", lw=0.5)
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set_xlabel("Re s")
+    ax.set_ylabel("Im s")
+    ax.set_title(title)
+    ax.legend(fontsize=8)
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def plot_sweep(x, series: dict, *, xlabel: str, ylabel: str, title: str = "", ax=None):
+    """Curves ``{label: values}`` against a swept parameter (e.g. gains vs pole radius)."""
+    plt = pyplot()
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(7, 4.2))
+    else:
+        fig = ax.figure
+    for label, y in series.items():
+        ax.plot(x, y, label=label)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend(fontsize=8)
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    return fig
