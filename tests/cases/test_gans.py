@@ -102,7 +102,7 @@ def test_inverted_pendulum_table_8_4():
     # later swing of the nonlinear simulation is reported by the case, not asserted here.
     assert_allclose(n["strategy B e(0) [V]"], -47.7115, rtol=3e-5)
     assert_allclose(n["strategy C e(0) [V]"], -47.758, rtol=3e-5)
-    assert_allclose(n["strategy C fifth pole"], -400 - butterworth_poles(4, 0.22).sum().real,
+    assert_allclose(n["strategy C fifth pole"], -400 - butterworth_poles(4, radius=0.22).sum().real,
                     rtol=1e-10)
     # strategy A converges about ten times faster than B (the book)
     assert n["strategy B settling time of theta [s]"] > 5 * n[

@@ -28,7 +28,7 @@ def linear_plant(A, b):
 
 def test_state_feedback_simulation_matches_matrix_exponential():
     A, b = servo()
-    g = place(A, b, [-1 + 1j, -1 - 1j])
+    g = place(A, b, poles=[-1 + 1j, -1 - 1j])
     x0 = np.array([-np.pi / 2, 0.0])
     t = np.linspace(0, 8, 81)
     res = simulate_closed_loop(plant=linear_plant(A, b), x0=x0, t_span=(0, 8), t_eval=t,
@@ -45,8 +45,8 @@ def test_state_feedback_simulation_matches_matrix_exponential():
 def test_observer_loop_matches_combined_matrix():
     A, b, _ = maglev(n=2)
     c = np.array([1.0, 0, 0])
-    g = place(A, b, butterworth_poles(3, 10.0))
-    k = observer_gain(A, c, butterworth_poles(3, 30.0))
+    g = place(A, b, poles=butterworth_poles(3, radius=10.0))
+    k = observer_gain(A, c, poles=butterworth_poles(3, radius=30.0))
     obs = LinearObserver(A=A, B=b, C=c, K=k)
     x0 = np.array([0.01, 0.0, 0.0])
     t = np.linspace(0, 2, 41)
@@ -60,7 +60,7 @@ def test_observer_loop_matches_combined_matrix():
 
 def test_limiter_bounds_applied_input():
     A, b = servo()
-    g = place(A, b, [-4, -5])
+    g = place(A, b, poles=[-4, -5])
     res = simulate_closed_loop(plant=linear_plant(A, b), x0=[-np.pi / 2, 0], t_span=(0, 6),
                                feedback=StateFeedback(gain=g, limiter=TanhLimiter(100.0)))
     assert res.max_abs("u") < 100.0 < np.max(np.abs(res.u_design))
@@ -74,7 +74,7 @@ def test_nonlinear_crane_equals_linear_for_small_motion():
 
     nm = crane_model(DCMotor(K=0.868, R=4.0))
     lin = nm.linearize(np.zeros(4), [0.0])
-    g = place(lin.A, lin.B, butterworth_poles(4, 1.0))
+    g = place(lin.A, lin.B, poles=butterworth_poles(4, radius=1.0))
     x0 = np.array([-1e-3, 0, 0, 0])
     t = np.linspace(0, 20, 101)
     res = simulate_closed_loop(plant=nm, x0=x0, t_span=(0, 20), t_eval=t,
@@ -98,7 +98,7 @@ def test_feedback_linearization_maglev_is_exact():
     i0 = np.sqrt(m * g * abs(z0) ** n / C)
     f = [x2, C * (i0 + x3) ** 2 / (m * (z0 + x1) ** n) - g, -R / L * x3]
     fl = feedback_linearization(f=f, b=[0, 0, 1 / L], h=x1, states=[x1, x2, x3],
-                                poles=butterworth_poles(3, 1.0))
+                                poles=butterworth_poles(3, radius=1.0))
     assert fl.relative_degree == 3 and fl.internal_order == 0
     assert_allclose(np.sort_complex(np.linalg.eigvals(fl.closed_loop_matrix())),
                     np.sort_complex(butterworth_poles(3)), atol=1e-12)
@@ -142,7 +142,7 @@ def test_feedback_linearization_tracks_quintic_third_order_pendulum():
     gl, K, L, R = 9.81, 0.5, 0.05, 2.0
     f = [x2, -gl * sp.cos(x1) + K * x3, -(R * x3 + K * x2) / L]
     ref = QuinticReference(start=0.0, stop=np.pi / 2, duration=5.0)
-    p = butterworth_poles(3, 2.0)
+    p = butterworth_poles(3, radius=2.0)
     fl = feedback_linearization(f=f, b=[0, 0, 1 / L], h=x1, states=[x1, x2, x3], poles=p,
                                 reference=lambda t, k: ref(t, k))
 

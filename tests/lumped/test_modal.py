@@ -74,7 +74,7 @@ def test_table_4_3_floor_amplitudes_at_first_frequency():
     s = building(eta=0.01)
     s = MCKSystem(M=s.M, K=s.K, C=s.C, B=np.eye(10)[:, :1])
     w1 = modal_analysis(s).omega[0]
-    Q = harmonic_response(s, [w1], force=[1.0])[0]
+    Q = harmonic_response(s, omega=[w1], force=[1.0])[0]
     table = [63.37, 125.3, 184.5, 239.5, 289.2, 332.4, 368.2, 395.8, 414.5, 424.0]
     assert_allclose(np.abs(Q), table, rtol=5e-4)
 
@@ -152,7 +152,7 @@ def test_impulse_response_one_dof_closed_form():
     z = c / (2 * np.sqrt(k * m))
     wd = wn * np.sqrt(1 - z**2)
     ref = np.exp(-z * wn * t) * np.sin(wd * t) / (m * wd)  # Gans Eq. 2.24a / m
-    assert_allclose(impulse_response(s, t)[:, 0, 0], ref, rtol=1e-10, atol=1e-14)
+    assert_allclose(impulse_response(s, t=t)[:, 0, 0], ref, rtol=1e-10, atol=1e-14)
 
 
 def test_impulse_response_modal_sum_equals_transition_matrix_and_python_control():
@@ -161,7 +161,7 @@ def test_impulse_response_modal_sum_equals_transition_matrix_and_python_control(
     s = MCKSystem.from_chain(masses=[1, 1, 1, 1, 0.02], springs=[1, 1, 1, 1, 50],
                              dampers=[0.2, 0.2, 0.2, 0.2, 0])
     t = np.linspace(0, 20, 401)
-    h = impulse_response(s, t)  # non-proportional: expm path
+    h = impulse_response(s, t=t)  # non-proportional: expm path
     from flexdyn.lumped import to_statespace
 
     sys = to_statespace(s)
@@ -171,8 +171,8 @@ def test_impulse_response_modal_sum_equals_transition_matrix_and_python_control(
     p = MCKSystem.from_chain(masses=[1, 2, 1], springs=[3, 1, 2])
     p = p.with_damping(0.01 * p.K + 0.02 * p.M)
     r = modal_analysis(p)
-    h_modal = impulse_response(p, t, modal=r)
-    h_expm = impulse_response(p, t, modal=dataclasses.replace(r, proportional=False))
+    h_modal = impulse_response(p, t=t, modal=r)
+    h_expm = impulse_response(p, t=t, modal=dataclasses.replace(r, proportional=False))
     assert_allclose(h_modal, h_expm, atol=1e-11)
 
 
@@ -183,10 +183,10 @@ def test_modal_truncation_keeps_exact_modal_sum():
     r = modal_analysis(s)
     w = np.linspace(0.05, 0.6, 7)
     full = modal_truncation(s, modes=10)
-    Hf = receptance(full.system, w)
-    assert_allclose(full.basis @ Hf @ full.basis.T, receptance(s, w), rtol=1e-9, atol=1e-12)
+    Hf = receptance(full.system, omega=w)
+    assert_allclose(full.basis @ Hf @ full.basis.T, receptance(s, omega=w), rtol=1e-9, atol=1e-12)
     tr = modal_truncation(s, modes=3)
-    Ht = tr.basis @ receptance(tr.system, w) @ tr.basis.T
+    Ht = tr.basis @ receptance(tr.system, omega=w) @ tr.basis.T
     # closed-form three-term modal sum
     ref = sum(np.einsum("i,j->ij", r.modes[:, i], r.modes[:, i])[None]
               / (r.omega[i] ** 2 - w[:, None, None] ** 2

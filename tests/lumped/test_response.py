@@ -17,7 +17,7 @@ def sample():
 def test_receptance_inverts_dynamic_stiffness():
     s = sample()
     w = np.array([0.1, 0.7, 2.0, 49.0])
-    H = receptance(s, w)
+    H = receptance(s, omega=w)
     Z = s.K[None] - w[:, None, None] ** 2 * s.M[None] + 1j * w[:, None, None] * s.C[None]
     assert_allclose(Z @ H, np.broadcast_to(np.eye(5), H.shape), atol=1e-9)
 
@@ -30,14 +30,14 @@ def test_receptance_modal_sum_for_proportional_damping():
     ref = sum(np.outer(r.modes[:, i], r.modes[:, i])[None]
               / (r.omega[i] ** 2 - w[:, None, None] ** 2
                  + 2j * r.zeta[i] * r.omega[i] * w[:, None, None]) for i in range(3))
-    assert_allclose(receptance(s, w), ref, rtol=1e-10)
+    assert_allclose(receptance(s, omega=w), ref, rtol=1e-10)
 
 
 def test_residues_reproduce_receptance():
     s = sample()
     res = residues(s)
     w = np.array([0.3, 1.0, 1.9, 50.0])
-    assert_allclose(res.evaluate(1j * w), receptance(s, w), rtol=1e-8, atol=1e-12)
+    assert_allclose(res.evaluate(1j * w), receptance(s, omega=w), rtol=1e-8, atol=1e-12)
     assert res.eigenvalues.shape == (10,)
 
 
@@ -50,13 +50,13 @@ def test_residues_refuse_defective_rigid_body_system():
 def test_undamped_resonance_is_reported_not_returned():
     s = MCKSystem(M=[[1.0]], K=[[4.0]])
     with pytest.raises(IllConditionedError, match="resonance"):
-        receptance(s, [2.0])
+        receptance(s, omega=[2.0])
 
 
 def test_statespace_matches_receptance_for_all_output_kinds():
     s = sample()
     w = np.array([0.2, 1.3, 51.0])
-    H = receptance(s, w) @ s.B
+    H = receptance(s, omega=w) @ s.B
     for kind, factor in (("displacement", 1), ("velocity", 1j * w), ("acceleration", -w**2)):
         sys = to_statespace(s, outputs=kind)
         G = np.stack([sys(1j * wk) for wk in w])
@@ -69,17 +69,17 @@ def test_harmonic_response_satisfies_equation():
     s = MCKSystem.from_chain(masses=[1, 2], springs=[3, 1], dampers=[0.1, 0.2],
                              B=[[1], [0]])
     w = np.array([0.5, 1.5])
-    Q = harmonic_response(s, w, force=[2.0])
+    Q = harmonic_response(s, omega=w, force=[2.0])
     for k, wk in enumerate(w):
         Z = s.K - wk**2 * s.M + 1j * wk * s.C
         assert_allclose(Z @ Q[k], s.B @ [2.0], atol=1e-12)
     with pytest.raises(InputError):
-        harmonic_response(s, w, force=[1.0, 2.0])
+        harmonic_response(s, omega=w, force=[1.0, 2.0])
 
 
 def test_frf_shape_and_outputs():
     s = sample()
-    res = frf(s, np.logspace(-1, 2, 50), outputs=[[0, 0, 0, -1, 1]])
+    res = frf(s, omega=np.logspace(-1, 2, 50), outputs=[[0, 0, 0, -1, 1]])
     assert res.values.shape == (50, 1, 5)
-    H = receptance(s, res.omega)
+    H = receptance(s, omega=res.omega)
     assert_allclose(res.values[:, 0, :], H[:, 4, :] - H[:, 3, :], rtol=1e-12)

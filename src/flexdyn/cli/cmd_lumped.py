@@ -61,7 +61,7 @@ def _run(args) -> int:
         from flexdyn.lumped.response import frf
 
         target = args.out or f"out/lumped-{_slug(system.name)}"
-        result = frf(system, _grid(modal, args.points), modal=modal)
+        result = frf(system, omega=_grid(modal, args.points), modal=modal)
         with OutputDir(target) as out:
             fig = result.plot()
             fig.savefig(out.path / "frf.png", dpi=120)

@@ -16,7 +16,7 @@ from flexdyn.errors import InputError
 __all__ = ["augment_integral"]
 
 
-def augment_integral(A, B, c_int) -> tuple[np.ndarray, np.ndarray]:
+def augment_integral(A, B, *, c_int) -> tuple[np.ndarray, np.ndarray]:
     """Return ``(A_aug, B_aug)`` with the integral of ``c_int · x`` as the first state.
 
     Parameters

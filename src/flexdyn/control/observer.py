@@ -31,7 +31,7 @@ from flexdyn.lumped._checks import as_matrix
 __all__ = ["observer_gain", "CombinedSystem", "combined_system", "clustered_eigenvalues"]
 
 
-def observer_gain(A, C, poles) -> np.ndarray:
+def observer_gain(A, C, *, poles) -> np.ndarray:
     """Observer gain ``k`` placing the poles of :math:`A - kc^T` (duality, Eq. 9.6b–9.10).
 
     Parameters
@@ -60,7 +60,7 @@ def observer_gain(A, C, poles) -> np.ndarray:
     if not dec.full:
         raise InputError(f"(A, c) is not observable: the observability matrix has "
                          f"{dec.describe()}", item="observer", field="A, c")
-    K = place(A.T, Cm.T, poles)
+    K = place(A.T, Cm.T, poles=poles)
     return np.asarray(K) if single or Cm.shape[0] == 1 else np.asarray(K).T
 
 
@@ -147,7 +147,7 @@ class CombinedSystem:
         return bool(np.all(self.eigenvalues().real < 0))
 
 
-def combined_system(A, B, C, G, K) -> CombinedSystem:
+def combined_system(A, B, *, C, G, K) -> CombinedSystem:
     """Build a :class:`CombinedSystem`, accepting vectors for single input/output."""
     A = as_matrix(A, field="A", square=True, error=InputError)
     n = A.shape[0]

@@ -42,7 +42,7 @@ def pid_by_pole_placement(*, poles, a1: float = 0.0, a2: float = 0.0,
     Examples
     --------
     >>> from flexdyn.control.poles import butterworth_poles
-    >>> g = pid_by_pole_placement(poles=butterworth_poles(3, 2.0))
+    >>> g = pid_by_pole_placement(poles=butterworth_poles(3, radius=2.0))
     >>> round(g.D, 12), round(g.P, 12), round(g.I, 12)
     (4.828427124746, 9.656854249492, 8.0)
     """

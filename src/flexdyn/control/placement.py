@@ -126,7 +126,7 @@ def _verify(A, B, g, poles, what):
     return err
 
 
-def place_siso(A, b, poles) -> np.ndarray:
+def place_siso(A, b, *, poles) -> np.ndarray:
     """Exact single-input pole placement; returns the gain row ``g`` (``u = -gᵀx``).
 
     Parameters
@@ -153,7 +153,7 @@ def place_siso(A, b, poles) -> np.ndarray:
     Gans Ex. 8.5 (servo, K = 0.868, R = 4, I = 10, poles −1 ± j):
 
     >>> a = 0.868 / (10 * 4)
-    >>> np.round(place_siso([[0, 1], [0, -0.868 * a]], [0, a], [-1 + 1j, -1 - 1j]), 3)
+    >>> np.round(place_siso([[0, 1], [0, -0.868 * a]], [0, a], poles=[-1 + 1j, -1 - 1j]), 3)
     array([92.166, 91.298])
     """
     A, B = as_system_matrices(A, b, field_b="b")
@@ -173,7 +173,7 @@ def place_siso(A, b, poles) -> np.ndarray:
     return g
 
 
-def place(A, B, poles) -> np.ndarray:
+def place(A, B, *, poles) -> np.ndarray:
     """Pole placement: exact companion-form method for one input, ``control.place`` otherwise.
 
     Returns
@@ -191,7 +191,7 @@ def place(A, B, poles) -> np.ndarray:
     """
     A, B = as_system_matrices(A, B)
     if B.shape[1] == 1:
-        return place_siso(A, B, poles)
+        return place_siso(A, B, poles=poles)
     import control
 
     n = A.shape[0]
@@ -219,7 +219,7 @@ def place(A, B, poles) -> np.ndarray:
     return G
 
 
-def place_with_zero_gain(A, b, poles, *, zero_index: int) -> tuple[np.ndarray, complex]:
+def place_with_zero_gain(A, b, *, poles, zero_index: int) -> tuple[np.ndarray, complex]:
     """Place N−1 poles with gain ``g[zero_index] = 0``; the last pole follows (Strategy C).
 
     The gains are affine in the free pole ``p``:
@@ -257,6 +257,6 @@ def place_with_zero_gain(A, b, poles, *, zero_index: int) -> tuple[np.ndarray, c
                               "made zero", advice="choose another gain to drop")
     pole = float(a_row[j] / b_row[j])
     allp = np.concatenate([p, [pole]])
-    g = place_siso(A, B, allp)
+    g = place_siso(A, B, poles=allp)
     g[j] = 0.0 if abs(g[j]) <= 1e-9 * np.max(np.abs(g)) else g[j]
     return g, pole

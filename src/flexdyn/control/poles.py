@@ -9,7 +9,7 @@ from flexdyn.errors import InputError
 __all__ = ["butterworth_poles"]
 
 
-def butterworth_poles(order: int, radius: float = 1.0) -> np.ndarray:
+def butterworth_poles(order: int, *, radius: float = 1.0) -> np.ndarray:
     """Butterworth poles :math:`s_i = \\rho\\exp[j(\\pi/2 + i\\pi/(N+1))]`, i = 1…N (Eq. 7.16).
 
     Complex poles are exact conjugates and, for odd ``N``, the middle pole is exactly
@@ -17,7 +17,7 @@ def butterworth_poles(order: int, radius: float = 1.0) -> np.ndarray:
 
     Examples
     --------
-    >>> np.round(butterworth_poles(3, 1.0), 6)
+    >>> np.round(butterworth_poles(3, radius=1.0), 6)
     array([-0.707107+0.707107j, -1.      +0.j      , -0.707107-0.707107j])
     """
     try:

@@ -73,7 +73,7 @@ class ReferenceDynamicsDesign:
         return self.A - self.B @ self.G, self.B @ (self.G - self.G_r)
 
 
-def reference_dynamics(A, B, C, G, A_r) -> ReferenceDynamicsDesign:
+def reference_dynamics(A, B, *, C, G, A_r) -> ReferenceDynamicsDesign:
     """Reference gain ``G_r`` (Eq. 10.17) and error matrix ``E`` (Eq. 10.14).
 
     Parameters
@@ -107,7 +107,7 @@ def reference_dynamics(A, B, C, G, A_r) -> ReferenceDynamicsDesign:
     return ReferenceDynamicsDesign(A=A, B=Bm, C=Cm, G=Gm, G_r=Gr, E=E, A_r=Ar)
 
 
-def reference_input(A, B, x_r, xdot_r, *, rtol: float = 1e-8) -> np.ndarray:
+def reference_input(A, B, *, x_r, xdot_r, rtol: float = 1e-8) -> np.ndarray:
     """Open-loop input :math:`u_r` with :math:`\\dot x_r = Ax_r + Bu_r` (Eq. 10.5, 10.30).
 
     Parameters

@@ -25,7 +25,7 @@ def _freqs(omega) -> np.ndarray:
     return w
 
 
-def receptance(system: MCKSystem, omega) -> np.ndarray:
+def receptance(system: MCKSystem, *, omega) -> np.ndarray:
     """Dynamic compliance :math:`H(\\omega) = (K - \\omega^2 M + j\\omega C)^{-1}`.
 
     Parameters
@@ -87,7 +87,7 @@ class FRFResult:
         return plot_frf(self, ax=ax, output=output, input=input)
 
 
-def frf(system: MCKSystem, omega, *, outputs=None, output_names=None,
+def frf(system: MCKSystem, *, omega, outputs=None, output_names=None,
         modal: ModalResult | None = None) -> FRFResult:
     """Frequency response from the inputs ``B u`` to displacement outputs ``C_out q``.
 
@@ -98,7 +98,7 @@ def frf(system: MCKSystem, omega, *, outputs=None, output_names=None,
         Output matrix on the coordinates (identity: every coordinate).
     """
     w = _freqs(omega)
-    H = receptance(system, w)
+    H = receptance(system, omega=w)
     Cout = np.eye(system.n) if outputs is None else as_matrix(outputs, field="outputs",
                                                                cols=system.n,
                                                                error=InputError)
@@ -183,7 +183,7 @@ def modal_impulse(roots: tuple[complex, complex], t) -> np.ndarray:
     return h.real
 
 
-def impulse_response(system: MCKSystem, t, *, modal: ModalResult | None = None) -> np.ndarray:
+def impulse_response(system: MCKSystem, *, t, modal: ModalResult | None = None) -> np.ndarray:
     """Displacements after a unit impulse in each input, :math:`u_j = \\delta(t)`.
 
     Parameters
@@ -230,7 +230,7 @@ def impulse_response(system: MCKSystem, t, *, modal: ModalResult | None = None) 
     return out
 
 
-def harmonic_response(system: MCKSystem, omega, *, force) -> np.ndarray:
+def harmonic_response(system: MCKSystem, *, omega, force) -> np.ndarray:
     """Steady-state complex amplitudes ``Q`` for the input :math:`u = F e^{j\\omega t}`.
 
     Parameters
@@ -247,5 +247,5 @@ def harmonic_response(system: MCKSystem, omega, *, force) -> np.ndarray:
     if F.size != system.n_inputs:
         raise InputError(f"must have {system.n_inputs} entries (one per input), got {F.size}",
                          field="force")
-    H = receptance(system, omega)
+    H = receptance(system, omega=omega)
     return H @ (system.B @ F)

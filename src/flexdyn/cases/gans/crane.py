@@ -25,7 +25,7 @@ def crane_move_case() -> CaseResult:
     nums: dict = {"Table 3.1 eigenvalues (r=0.3)": eig_sorted(lin31.A)}
     nm = crane(**TABLE_8_1, K=ROTOMAG["K"], R=ROTOMAG["R"])
     lin = nm.linearize(np.zeros(4), [0.0])
-    g = place(lin.A, lin.B, butterworth_poles(4, 1.0))
+    g = place(lin.A, lin.B, poles=butterworth_poles(4, radius=1.0))
     nums["Table 8.1 gains (BW4 rho=1)"] = g
     runs = {}
     for label, lim in (("unlimited", None), ("tanh-limited", TanhLimiter(E0))):
@@ -56,11 +56,11 @@ def inverted_pendulum_case() -> CaseResult:
     lam = eig_sorted(lin.A)
     nums: dict = {"open-loop eigenvalues": lam}
     fast = float(lam.real.min())
-    gA = place(lin.A, lin.B, butterworth_poles(5, 1.7))
-    pB = np.concatenate([[fast], butterworth_poles(5, 0.22)[[0, 1, 3, 4]]])
-    gB = place(lin.A, lin.B, pB)
-    p4 = butterworth_poles(4, 0.22)
-    gC, fifth = place_with_zero_gain(lin.A, lin.B, p4, zero_index=4)
+    gA = place(lin.A, lin.B, poles=butterworth_poles(5, radius=1.7))
+    pB = np.concatenate([[fast], butterworth_poles(5, radius=0.22)[[0, 1, 3, 4]]])
+    gB = place(lin.A, lin.B, poles=pB)
+    p4 = butterworth_poles(4, radius=0.22)
+    gC, fifth = place_with_zero_gain(lin.A, lin.B, poles=p4, zero_index=4)
     runs = {}
     for name, g, T in (("A", gA, 20.0), ("B", gB, 200.0), ("C", gC, 200.0)):
         runs[name] = simulate_closed_loop(
@@ -91,14 +91,14 @@ def crane_observer_case() -> CaseResult:
     lam = eig_sorted(lin.A)
     fast = float(lam.real.min())
     c = np.array([1.0, 0, 0, 0, 0])
-    g1 = place(lin.A, lin.B, butterworth_poles(5, 1.0))
+    g1 = place(lin.A, lin.B, poles=butterworth_poles(5, radius=1.0))
     op = np.array([fast, -10 + 1j, -10 - 1j, -2, -3])
-    k = observer_gain(lin.A, c, op)
-    cs = combined_system(lin.A, lin.B, c, g1, k)
+    k = observer_gain(lin.A, c, poles=op)
+    cs = combined_system(lin.A, lin.B, C=c, G=g1, K=k)
     nums: dict = {"open-loop eigenvalues": lam, "fast pole (exact)": fast,
                   "gains (BW5 rho=1)": g1, "observer gains k": k,
                   "combined eigenvalues": cs.eigenvalues()}
-    g13 = place(lin.A, lin.B, butterworth_poles(5, 1.3))
+    g13 = place(lin.A, lin.B, poles=butterworth_poles(5, radius=1.3))
     obs = LinearObserver(A=lin.A, B=lin.B, C=c, K=k)
     runs = {}
     for label, xh0 in (("estimate-from-measurement", [5.0, 0, 0, 0, 0]),
@@ -116,7 +116,7 @@ def crane_observer_case() -> CaseResult:
     def poles_fig():
         from flexdyn.plotting.control import plot_poles
 
-        return plot_poles({"gain poles": butterworth_poles(5, 1.0), "observer poles": op,
+        return plot_poles({"gain poles": butterworth_poles(5, radius=1.0), "observer poles": op,
                            "combined (robust)": cs.eigenvalues()},
                           title="Table 9.2: poles of the combined system")
 
@@ -194,11 +194,11 @@ def crane_quintic_case() -> CaseResult:
     ts = np.linspace(0, tf, 201)
     X = np.array([x_r(tk) for tk in ts])
     Xd = np.array([xdot_r(tk) for tk in ts])
-    u_r = reference_input(lin.A, lin.B, X, Xd)[:, 0]  # raises if x_r is not consistent
-    g = place(lin.A, lin.B, butterworth_poles(5, 1.0))
+    u_r = reference_input(lin.A, lin.B, x_r=X, xdot_r=Xd)[:, 0]  # raises if x_r is not consistent
+    g = place(lin.A, lin.B, poles=butterworth_poles(5, radius=1.0))
 
     def feedforward(t):
-        return reference_input(lin.A, lin.B, x_r(t), xdot_r(t))[0]
+        return reference_input(lin.A, lin.B, x_r=x_r(t), xdot_r=xdot_r(t))[0]
 
     runs = {}
     for label, start in (("on-path", x_r(0.0)), ("off-path", [-0.5, 0, 0, 0, 0])):

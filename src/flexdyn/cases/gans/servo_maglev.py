@@ -29,7 +29,7 @@ def servo_case() -> CaseResult:
     # Ex. 8.5: K = 0.868, R = 4, I = 10, poles -1 ± j, move π/2
     nm = servo(I=10.0, K=ROTOMAG["K"], R=ROTOMAG["R"])
     lin = nm.linearize(np.zeros(2), [0.0])
-    g = place(lin.A, lin.B, [-1 + 1j, -1 - 1j])
+    g = place(lin.A, lin.B, poles=[-1 + 1j, -1 - 1j])
     move = simulate_closed_loop(plant=nm, x0=[-np.pi / 2, 0.0], t_span=(0, 10),
                                 feedback=StateFeedback(gain=g), state_names=lin.state_names,
                                 input_names=("e",), title="Ex. 8.5: servo moving π/2")
@@ -39,11 +39,11 @@ def servo_case() -> CaseResult:
     # Ex. 9.1: K = alpha = 1 (I = R = 1), gain poles BW4 upper/lower, observer the others
     nm1 = servo(I=1.0, K=1.0, R=1.0)
     lin1 = nm1.linearize(np.zeros(2), [0.0])
-    p4 = butterworth_poles(4, 1.0)
-    g1 = place(lin1.A, lin1.B, p4[[0, 3]])
+    p4 = butterworth_poles(4, radius=1.0)
+    g1 = place(lin1.A, lin1.B, poles=p4[[0, 3]])
     c = np.array([1.0, 0.0])
-    k1 = observer_gain(lin1.A, c, p4[[1, 2]])
-    cs = combined_system(lin1.A, lin1.B, c, g1, k1)
+    k1 = observer_gain(lin1.A, c, poles=p4[[1, 2]])
+    cs = combined_system(lin1.A, lin1.B, C=c, G=g1, K=k1)
     obs = simulate_closed_loop(plant=nm1, x0=[np.pi / 20, 0.0], t_span=(0, 15),
                                feedback=StateFeedback(gain=g1),
                                observer=LinearObserver(A=lin1.A, B=lin1.B, C=c, K=k1),
@@ -56,7 +56,7 @@ def servo_case() -> CaseResult:
     # Ex. 10.1: track sin(2πt), poles -1 ± j
     w = 2 * np.pi
     Ar = np.array([[0, 1], [-w**2, 0]])
-    des = reference_dynamics(lin.A, lin.B, c, g, Ar)
+    des = reference_dynamics(lin.A, lin.B, C=c, G=g, A_r=Ar)
     track = simulate_closed_loop(plant=nm, x0=[0.0, 0.0], t_span=(0, 10),
                                  feedback=StateFeedback(gain=g, reference=reference_from_dynamics(
                                      Ar, [0.0, w]), reference_gain=des.g_r),
@@ -97,10 +97,10 @@ def maglev_case() -> CaseResult:
     nm2 = maglev(m=p["m"], n=p["n"], Cn=p["Cn"], R=p["R"], L=p["L"])
     eq2, lin2 = _maglev_linear(nm2, p["z0"])
     nums["Table 8.2 eigenvalues"] = eig_sorted(lin2.A)
-    g = place(lin2.A, lin2.B, butterworth_poles(3, 10.0))
+    g = place(lin2.A, lin2.B, poles=butterworth_poles(3, radius=10.0))
     nums["Ex 8.6 gains (BW3 rho=10)"] = g
     radii = np.linspace(1.0, 30.0, 59)
-    gains = np.array([place(lin2.A, lin2.B, butterworth_poles(3, r)) for r in radii])
+    gains = np.array([place(lin2.A, lin2.B, poles=butterworth_poles(3, radius=r)) for r in radii])
     runs = {}
     for z_start in (-0.45, -0.55):
         x0 = eq2.x.copy()
@@ -120,7 +120,7 @@ def maglev_case() -> CaseResult:
     i0 = float(eq4.x[2])
     fl = feedback_linearization(f=[x2, C * (i0 + x3) ** 2 / (m * (z0 + x1) ** n) - G,
                                    -R / L * x3], b=[0, 0, 1 / L], h=x1, states=[x1, x2, x3],
-                                poles=butterworth_poles(3, 1.0))
+                                poles=butterworth_poles(3, radius=1.0))
 
     def plant_dev(t, x, u):
         return nm4.rhs(t, x + eq4.x, u + eq4.u)

@@ -25,9 +25,9 @@ def building_case() -> CaseResult:
     alpha = np.linalg.solve(V1, np.eye(10)[:, 0])
     z = r.zeta
     peaks = np.abs(alpha) / (r.omega**2 * 2 * z * np.sqrt(1 - z**2))
-    floors = np.abs(harmonic_response(s, [r.omega[0]], force=[1.0])[0])
+    floors = np.abs(harmonic_response(s, omega=[r.omega[0]], force=[1.0])[0])
     w = np.linspace(0.05, 2.2, 3000)
-    res = frf(s, w, modal=r)
+    res = frf(s, omega=w, modal=r)
     nums = {"omega / sqrt(k/m)": r.omega, "alpha_i (x1e-3)": alpha * 1e3,
             "Table 4.2 peak modal amplitudes": peaks,
             "Table 4.3 floor amplitudes at omega_1": floors}
@@ -54,9 +54,9 @@ def accelerometer_case() -> CaseResult:
         results[eta] = (s, r)
     s02, r02 = results[0.02]
     w = np.linspace(0.05, 2.5, 2500)
-    sensor = frf(s02, w, outputs=[[0, 0, 0, -1, 1]], output_names=["y5 - y4"], modal=r02)
+    sensor = frf(s02, omega=w, outputs=[[0, 0, 0, -1, 1]], output_names=["y5 - y4"], modal=r02)
     t = np.linspace(0, 60, 1201)
-    h = impulse_response(results[0.1][0], t, modal=results[0.1][1])[:, :, 0]
+    h = impulse_response(results[0.1][0], t=t, modal=results[0.1][1])[:, :, 0]
 
     def impulse_fig():
         from flexdyn.plotting.lumped import plot_time_histories
@@ -79,7 +79,7 @@ def quarter_car_case() -> CaseResult:
                              B=[[1198.0], [0.0]], name="quarter car")
     s = MCKSystem(M=s.M, K=s.K, C=s.C, B=s.B, name="quarter car", dofs=("wheel", "body"))
     r = modal_analysis(s)
-    res = frf(s, np.logspace(0, 2.5, 1500), modal=r)
+    res = frf(s, omega=np.logspace(0, 2.5, 1500), modal=r)
     nums = {"eigenvalues": r.eigenvalues, "natural frequencies [rad/s]": r.omega,
             "damping ratios": r.zeta, "proportional damping": r.proportional}
     return CaseResult(name="quarter-car", title="Quarter car (Gans Ch. 4/6 example)",
