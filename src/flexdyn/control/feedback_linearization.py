@@ -31,7 +31,7 @@ from flexdyn.lumped._checks import as_poles
 __all__ = ["FeedbackLinearization", "feedback_linearization", "lie_derivative"]
 
 
-def lie_derivative(phi, f: sp.Matrix, states: Sequence[sp.Symbol]):
+def lie_derivative(phi, *, f: sp.Matrix, states: Sequence[sp.Symbol]):
     """:math:`L_f\\varphi = \\nabla\\varphi\\cdot f`."""
     return sum((sp.diff(phi, s) * f[i] for i, s in enumerate(states)), sp.Integer(0))
 
@@ -136,16 +136,16 @@ def feedback_linearization(*, f, b, h, states: Sequence[sp.Symbol], poles,
     transform = [h]
     r = None
     for k in range(1, N + 1):
-        Lb = sp.simplify(lie_derivative(transform[-1], bv, xs))
+        Lb = sp.simplify(lie_derivative(transform[-1], f=bv, states=xs))
         if Lb != 0:
             r = k
             break
-        transform.append(sp.simplify(lie_derivative(transform[-1], fv, xs)))
+        transform.append(sp.simplify(lie_derivative(transform[-1], f=fv, states=xs)))
     if r is None:
         raise InputError("the input does not reach the output within N derivatives "
                          "(no relative degree): choose another output", field="h")
     transform = transform[:r]
-    alpha = sp.simplify(lie_derivative(transform[-1], fv, xs))
+    alpha = sp.simplify(lie_derivative(transform[-1], f=fv, states=xs))
     beta = Lb
     p = as_poles(poles, size=r)
     coeffs = characteristic_coefficients(p)

@@ -236,7 +236,7 @@ class ClosedLoopResult:
         return plot_closed_loop(self, states=states, degrees=degrees, limit=limit)
 
 
-def reference_from_dynamics(A_r, x_r0) -> Callable:
+def reference_from_dynamics(A_r, *, x_r0) -> Callable:
     """``t -> expm(A_r t) x_r0``: the reference state of Eq. 10.8."""
     from scipy.linalg import expm
 

@@ -44,19 +44,31 @@ def receptance(system: MCKSystem, *, omega) -> np.ndarray:
     IllConditionedError
         A frequency coincides with an undamped natural frequency (singular matrix).
     """
-    w = _freqs(omega)[:, None, None]
-    Z = system.K[None] - w**2 * system.M[None] + 1j * w * system.C[None]
+    return _solve_dynamic(system, _freqs(omega), np.eye(system.n))
+
+
+def _solve_dynamic(system: MCKSystem, w: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Batched solve of ``(K - w² M + j w C) X = rhs`` with a singularity check."""
+    ww = w[:, None, None]
+    Z = system.K[None] - ww**2 * system.M[None] + 1j * ww * system.C[None]
+    R = np.broadcast_to(rhs.astype(complex), (w.size,) + rhs.shape)
     try:
-        cond = np.linalg.cond(Z)
-    except np.linalg.LinAlgError:  # pragma: no cover
-        cond = np.array([np.inf])
-    if np.any(~np.isfinite(cond)) or np.any(cond > 1e14):
-        bad = float(np.ravel(w)[np.argmax(np.where(np.isfinite(cond), cond, np.inf))])
+        X = np.linalg.solve(Z, R)
+    except np.linalg.LinAlgError:
+        X = np.full(R.shape, np.nan + 0j)
+    # relative size of the solution against ||Z^-1|| >= ||X|| / ||rhs||: a lower bound of
+    # the 1-norm condition number, enough to catch an exactly hit undamped resonance
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+        zn = np.abs(Z).sum(axis=1).max(axis=-1)
+        xn = np.abs(X).sum(axis=1).max(axis=-1) / max(np.abs(rhs).sum(axis=0).max(), 1e-300)
+        cond = zn * xn
+    bad = ~np.isfinite(cond) | (cond > 1e14)
+    if np.any(bad):
+        k = int(np.argmax(bad))
         raise IllConditionedError(
-            f"dynamic stiffness is singular at omega = {bad:.6g} rad/s (an undamped "
+            f"dynamic stiffness is singular at omega = {float(w[k]):.6g} rad/s (an undamped "
             "resonance)", advice="shift the frequency grid or add damping")
-    eye = np.broadcast_to(np.eye(system.n, dtype=complex), Z.shape)
-    return np.linalg.solve(Z, eye)
+    return X
 
 
 @dataclass(frozen=True, eq=False)
@@ -98,11 +110,10 @@ def frf(system: MCKSystem, *, omega, outputs=None, output_names=None,
         Output matrix on the coordinates (identity: every coordinate).
     """
     w = _freqs(omega)
-    H = receptance(system, omega=w)
     Cout = np.eye(system.n) if outputs is None else as_matrix(outputs, field="outputs",
                                                                cols=system.n,
                                                                error=InputError)
-    G = Cout[None] @ H @ system.B[None]
+    G = Cout[None] @ _solve_dynamic(system, w, system.B)
     names_out = tuple(output_names) if output_names else (
         system.dofs if outputs is None else tuple(f"y{i + 1}" for i in range(Cout.shape[0])))
     names_in = tuple(f"u{j + 1}" for j in range(system.n_inputs))
@@ -161,7 +172,7 @@ def residues(system: MCKSystem, *, max_condition: float = 1e10) -> Residues:
     return Residues(eigenvalues=lam[order], residues=R[order])
 
 
-def modal_impulse(roots: tuple[complex, complex], t) -> np.ndarray:
+def modal_impulse(roots: tuple[complex, complex], *, t) -> np.ndarray:
     """Unit-impulse response of :math:`(D - \\lambda_1)(D - \\lambda_2)u = \\delta(t)`.
 
     :math:`h = (e^{\\lambda_1 t} - e^{\\lambda_2 t})/(\\lambda_1 - \\lambda_2)`, evaluated as
@@ -210,7 +221,7 @@ def impulse_response(system: MCKSystem, *, t, modal: ModalResult | None = None) 
         P = r.modal_input()  # (n, m)
         out = np.zeros((t.size, system.n, system.n_inputs))
         for i in range(system.n):
-            h = modal_impulse((r.eigenvalues[2 * i], r.eigenvalues[2 * i + 1]), t)
+            h = modal_impulse((r.eigenvalues[2 * i], r.eigenvalues[2 * i + 1]), t=t)
             out += h[:, None, None] * (r.modes[:, i][:, None] * P[i][None, :])[None]
         return out
     A, Bx = system.first_order()
@@ -247,5 +258,4 @@ def harmonic_response(system: MCKSystem, *, omega, force) -> np.ndarray:
     if F.size != system.n_inputs:
         raise InputError(f"must have {system.n_inputs} entries (one per input), got {F.size}",
                          field="force")
-    H = receptance(system, omega=omega)
-    return H @ (system.B @ F)
+    return _solve_dynamic(system, _freqs(omega), (system.B @ F)[:, None])[:, :, 0]

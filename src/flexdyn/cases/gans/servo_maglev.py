@@ -59,7 +59,7 @@ def servo_case() -> CaseResult:
     des = reference_dynamics(lin.A, lin.B, C=c, G=g, A_r=Ar)
     track = simulate_closed_loop(plant=nm, x0=[0.0, 0.0], t_span=(0, 10),
                                  feedback=StateFeedback(gain=g, reference=reference_from_dynamics(
-                                     Ar, [0.0, w]), reference_gain=des.g_r),
+                                     Ar, x_r0=[0.0, w]), reference_gain=des.g_r),
                                  state_names=lin.state_names, input_names=("e",),
                                  title="Ex. 10.1: servo tracking sin 2πt")
     late = track.t > 8
