@@ -15,7 +15,7 @@ from flexdyn.control import (QuinticReference, TanhLimiter, augment_integral,
                              place, reference_dynamics, reference_input)
 from flexdyn.errors import InputError
 
-from systems import crane5, maglev, servo
+from gans_linear_plants import crane5, maglev, servo
 
 
 def test_servo_observer_ex_9_1_corrected():

@@ -14,7 +14,7 @@ from flexdyn.control import (butterworth_poles, characteristic_coefficients, com
                              place, place_siso, place_with_zero_gain)
 from flexdyn.errors import InputError
 
-from systems import G, crane4, crane5, maglev, pendulum_on_cart, servo
+from gans_linear_plants import G, crane4, crane5, maglev, pendulum_on_cart, servo
 
 
 def test_butterworth_formula_and_book_values():

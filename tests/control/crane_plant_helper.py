@@ -1,4 +1,4 @@
-"""Helper (not a test module despite its name): the motor-driven crane from its energies."""
+"""Test helper: the motor-driven crane built from its energies."""
 
 import sympy as sp
 

@@ -19,7 +19,7 @@ from flexdyn.control.tracking import QuinticReference
 from flexdyn.errors import ConvergenceError, InputError
 from flexdyn.lumped.chains import planar_chain
 
-from systems import maglev, servo
+from gans_linear_plants import maglev, servo
 
 
 def linear_plant(A, b):
@@ -70,7 +70,7 @@ def test_limiter_bounds_applied_input():
 def test_nonlinear_crane_equals_linear_for_small_motion():
     """Small 1 mm move: the nonlinear plant follows the linearized closed loop."""
     from flexdyn.lumped import DCMotor
-    from test_lagrangian_helpers import crane_model
+    from crane_plant_helper import crane_model
 
     nm = crane_model(DCMotor(K=0.868, R=4.0))
     lin = nm.linearize(np.zeros(4), [0.0])
