@@ -40,8 +40,6 @@ def _grid(modal, points: int):
 
 
 def _run(args) -> int:
-    import numpy as np
-
     from flexdyn.errors import InputError
     from flexdyn.lumped.modal import modal_analysis
     from flexdyn.lumped.model_file import load_mck
@@ -74,7 +72,6 @@ def _run(args) -> int:
         if not args.json:
             print(f"figures: {target}/frf.png, {target}/modes.png; data: {target}/modal.json")
     sys.stdout.flush()
-    del np
     return 0
 
 
@@ -103,5 +100,7 @@ def _print_report(system, modal) -> None:
     header = " ".join(f"{'mode' + str(i + 1):>10}" for i in range(modal.n))
     width = max(len(d) for d in system.dofs)
     print(f"{'':>{width}} {header}")
+    V = modal.modes.copy()
+    V[np.abs(V) < 1e-12 * np.abs(V).max(axis=0, keepdims=True)] = 0.0  # rounding noise
     for r, dof in enumerate(system.dofs):
-        print(f"{dof:>{width}} " + " ".join(f"{v:>10.5g}" for v in modal.modes[r]))
+        print(f"{dof:>{width}} " + " ".join(f"{v:>10.5g}" for v in V[r]))

@@ -597,7 +597,7 @@ class NumericModel:
         if np.linalg.cond(M0) > 1e12:
             raise ModelError("the mass matrix is singular at this configuration",
                              item="linearize", field="x0")
-        Fq, Fqd, Fz = Jx[:n, :n], Jx[:n, n:2 * n], Jx[:n, 2 * n:]
+        Fq, Fqd = Jx[:n, :n], Jx[:n, n:2 * n]
         k = len(self.system.extra_states)
         N = 2 * n + k
         A = np.zeros((N, N))
@@ -610,7 +610,6 @@ class NumericModel:
             B[n:2 * n, :] = np.linalg.solve(M0, Ju[:n, :])
             if k:
                 B[2 * n:, :] = Ju[n:, :]
-        del Fz
         return Linearization(M0=M0, C0=-Fqd, K0=-Fq, A=A, B=B, x0=x0, u0=u0,
                              state_names=self.system.state_names,
                              input_names=tuple(str(v) for v in self.system.inputs),

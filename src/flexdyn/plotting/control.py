@@ -8,7 +8,7 @@ import numpy as np
 
 from flexdyn.plotting import pyplot
 
-__all__ = ["plot_closed_loop", "plot_poles", "plot_sweep"]
+__all__ = ["plot_closed_loop", "plot_poles", "plot_sweep", "save_figures"]
 
 
 def plot_closed_loop(result, *, states: Sequence | None = None, degrees: Sequence = (),
@@ -89,3 +89,19 @@ def plot_sweep(x, series: dict, *, xlabel: str, ylabel: str, title: str = "", ax
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
     return fig
+
+
+def save_figures(makers: dict, directory) -> list:
+    """Call each ``{file name: figure maker}``, save it as PNG in ``directory``, close it."""
+    from pathlib import Path
+
+    plt = pyplot()
+    directory = Path(directory)
+    paths = []
+    for fname, make in makers.items():
+        fig = make()
+        path = directory / fname
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        paths.append(path)
+    return paths

@@ -59,18 +59,11 @@ class CaseResult:
         return "\n".join(lines)
 
     def plot(self, directory: str | Path) -> list[Path]:
-        """Write every figure as PNG into ``directory``; returns the paths."""
-        import matplotlib.pyplot as plt
+        """Write every figure as PNG into ``directory`` (delegates to
+        :func:`flexdyn.plotting.control.save_figures`); returns the paths."""
+        from flexdyn.plotting.control import save_figures
 
-        directory = Path(directory)
-        paths = []
-        for fname, make in self.figures.items():
-            fig = make()
-            path = directory / fname
-            fig.savefig(path, dpi=110)
-            plt.close(fig)
-            paths.append(path)
-        return paths
+        return save_figures(self.figures, Path(directory))
 
     def to_json(self) -> dict[str, Any]:
         """Numbers as JSON-friendly values (complex → [re, im])."""
