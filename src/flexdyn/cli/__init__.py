@@ -21,6 +21,10 @@ import sys
 # The command line is our own process: skip pydantic's plugin discovery, which scans
 # every installed distribution's entry points (~0.15 s) and no flexdyn command uses.
 os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
+# flexdyn's linear algebra is on small matrices, where threaded BLAS on a few cores is
+# slower than one thread; the command line is our own process, so default to one.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
 from flexdyn import __version__
 from flexdyn.errors import InputError, NumericalError
