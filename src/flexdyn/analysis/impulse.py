@@ -71,6 +71,7 @@ class TimeResponse:
     unsafe: str = ""
     model_name: str = "model"
     t_ref: float = 0.0
+    samples: tuple = ()     # (omega, H(sigma + i omega)) as fed to the FFT, for plotting
 
     def to_dict(self) -> dict:
         return {"t": self.t.tolist(), "y": self.y.tolist(),
@@ -150,7 +151,7 @@ def _response(chain, input, output, t_max, tol, step, n_max, growth, rtol):
                         kind="step" if step else "impulse", omega_max=float(omega[-1]),
                         sigma=float(sigma), label=meta.label,
                         units=meta.units + (" s" if step else ""), unsafe=unsafe,
-                        model_name=chain.name, t_ref=float(t_ref))
+                        model_name=chain.name, t_ref=float(t_ref), samples=(omega, vals))
 
 
 def impulse_response(chain, *, input, output, t_max, tol=1e-8, rtol=1e-6, n_max=2**20,

@@ -31,7 +31,7 @@ __all__ = ["ASSUMPTIONS", "model_dict", "chain", "dominant", "study", "FIGURE_RE
 
 ASSUMPTIONS = {
     "material": "aluminium E = 70 GPa, G = 26 GPa, density 2700 kg/m^3",
-    "tubes": "Timoshenko beams, wall = r / 10 (geometrically similar sections)",
+    "tubes": "Timoshenko beams, constant wall 0.004 m (the tube radius r is the design variable)",
     "layout (nine elements)": "base joint | 0.35 m tube | 8 kg actuator | 0.35 m tube | 4 kg "
                               "actuator and valves | 0.20 m tube | 1 kg wrist plate | 0.15 m "
                               "tube | 10 kg payload (rigid, 0.10 m, cg at 0.05 m)",
@@ -47,16 +47,17 @@ ASSUMPTIONS = {
 
 _MATERIAL = {"E": 70.0e9, "G": 26.0e9, "density": 2700}
 _ETA = 1.0e-5
+_WALL = 0.004
 FIGURE_REGION = (-400.0, 10.0, 1.0, 2500.0)
 
 
 def _tube(length, r, extra_density=0.0):
     d = {"type": "timoshenko_beam", "length": length,
-         "section": {"shape": "tube", "outer_radius": r, "wall": r / 10.0},
+         "section": {"shape": "tube", "outer_radius": r, "wall": _WALL},
          "material": dict(_MATERIAL), "kelvin_voigt": _ETA}
     if extra_density:
         # smeared masses: the equivalent material density for this tube
-        area = math.pi * (r**2 - (0.9 * r) ** 2)
+        area = math.pi * (r**2 - (r - _WALL) ** 2)
         d["material"]["density"] = _MATERIAL["density"] + extra_density / area
     return d
 

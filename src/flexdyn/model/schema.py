@@ -191,10 +191,30 @@ class ModesJob(_Strict):
     points: Annotated[int, Field(ge=2, le=10000, strict=True)] = 41
 
 
+class EigenvaluesJob(_Strict):
+    region: str                 # RE_MIN:RE_MAX:IM_MIN:IM_MAX
+
+
+class ImpulseJob(_Strict):
+    input: str = "right:V"
+    output: str = "right:w"
+    t_max: Pos
+    step: bool = False
+
+
+class SweepJob(_Strict):
+    param: str                  # PATH=START:STOP:N
+    region: str
+    label: str | None = None
+
+
 class AnalysesSpec(_Strict):
     frequencies: FrequenciesJob | None = None
     frf: list[FrfJob] | FrfJob | None = None
     modes: ModesJob | None = None
+    eigenvalues: EigenvaluesJob | None = None
+    impulse: list[ImpulseJob] | ImpulseJob | None = None
+    sweep: list[SweepJob] | SweepJob | None = None
 
 
 class ModelFile(_Strict):

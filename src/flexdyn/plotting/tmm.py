@@ -156,3 +156,24 @@ def root_locus(sweep, *, title=None, ax=None, hz=False, annotate=True):
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
     return fig
+
+
+def fft_samples(resp, *, title=None, max_points=4096):
+    """Real and imaginary parts of the sampled frequency response fed to the inverse FFT
+    (Book 1976, Fig. 7b), on the window line ``s = sigma + i k dw``."""
+    plt = pyplot()
+    omega, H = resp.samples
+    step = max(1, omega.size // max_points)
+    k = np.arange(omega.size)[::step]
+    fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(7, 4.5))
+    a1.plot(k, H.real[::step], lw=0.9)
+    a2.plot(k, H.imag[::step], lw=0.9)
+    a1.set_ylabel("Re H")
+    a2.set_ylabel("Im H")
+    a2.set_xlabel(f"sample k (omega = k x {omega[1] - omega[0]:.4g} rad/s, sigma = "
+                  f"{resp.sigma:.4g} 1/s)")
+    a1.set_title(title or f"{resp.model_name}: frequency-response samples arranged for the FFT")
+    for a in (a1, a2):
+        a.grid(True, alpha=0.3)
+    fig.tight_layout()
+    return fig
