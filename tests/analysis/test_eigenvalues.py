@@ -149,3 +149,28 @@ def test_damped_fe_state_space_converges_to_the_eigenvalues():
         lam = lam[np.argsort(lam.imag)][:len(ev.values)]
         errs.append(np.max(np.abs(lam - ev.values) / np.abs(ev.values)))
     assert errs[1] < errs[0] / 8 and errs[1] < 1e-3
+
+
+def test_parallel_elements_closed_form():
+    """Two identical beams clamped together at both ends: in phase they act as one beam
+    (cantilever roots of cos cosh = -1), in opposition each is clamped-clamped
+    (cos cosh = 1); the spectrum is the union. Certified count included."""
+    from flexdyn.analysis.frequencies import natural_frequencies
+    from flexdyn.model import Parallel
+
+    b = Beam(length=1.0, EI=1.0, mass_per_length=1.0)
+    chain = Chain([Parallel(branches=[[b], [b]])], left="clamped", right="free")
+    lam = np.sqrt(natural_frequencies(chain, count=8).omega)
+    cant = [1.875104068711961, 4.694091132974175, 7.854757438237613, 10.995540734875467]
+    cc = [4.730040744862704, 7.853204624095838, 10.995607838001671, 14.137165491257464]
+    ref = np.sort(np.concatenate([cant, cc]))[:8]
+    assert_allclose(lam, ref, rtol=1e-10)
+    # damped: Kelvin-Voigt in both branches keeps the closed form s^2 + eta wn^2 s + wn^2
+    eta = 0.01
+    bd = Beam(length=1.0, EI=1.0, mass_per_length=1.0, kelvin_voigt=eta)
+    ev = eigenvalues(Chain([Parallel(branches=[[bd], [bd]])], left="clamped", right="free"),
+                     region=(-30.0, 0.0, 1.0, 60.0))
+    wn = np.sort(np.concatenate([cant, cc])) ** 2
+    s = -eta * wn**2 / 2 + 1j * np.sqrt(wn**2 - (eta * wn**2 / 2) ** 2)
+    s = s[(s.imag < 60) & (s.real > -30)]
+    assert_allclose(np.sort_complex(ev.values), np.sort_complex(s), rtol=1e-9)

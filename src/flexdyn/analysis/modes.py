@@ -132,6 +132,12 @@ def mode_shapes(chain, *, modes=None, count: int | None = None, points: int = 41
     seed : int
         Seed of the random starting loads (results do not depend on it beyond rounding).
     """
+    if any(el.type_name == "parallel" for el in chain.elements):
+        from flexdyn.errors import ModelError
+
+        raise ModelError("mode shapes of chains with parallel elements are not supported "
+                         "(frequencies, eigenvalues and responses are)", source=chain.source,
+                         item="elements")
     if normalize not in ("max", "mass"):
         raise InputError(f"normalize must be 'max' or 'mass' (got {normalize!r})",
                          field="normalize")

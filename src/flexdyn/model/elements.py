@@ -100,6 +100,9 @@ class Element:
 class Member(Element):
     """A uniform distributed member between two stations."""
 
+    #: the member can be cut at any point (False for composite members)
+    splittable: ClassVar[bool] = True
+
     def dynamic_stiffness(self, lap: Laplace, *, count: bool = False):  # pragma: no cover
         raise NotImplementedError
 

@@ -17,6 +17,7 @@ from flexdyn.io.yamlio import load_yaml
 from flexdyn.model import elements as E
 from flexdyn.model.chain import Chain
 from flexdyn.model.joints import Controller, Joint, rigid_pd_joint
+from flexdyn.model.parallel import Parallel
 from flexdyn.model.schema import ModelFile, validation_error_to_model_error
 from flexdyn.model.sections import Circle, Material, Rectangle, Tube, section_properties
 
@@ -73,6 +74,9 @@ def element_from_spec(spec) -> E.Element:
         return E.Pin()
     if t == "support":
         return E.Support()
+    if t == "parallel":
+        return Parallel(branches=tuple(tuple(element_from_spec(e) for e in b)
+                                       for b in spec.branches))
     if t == "joint":
         c = spec.controller
         if c.rigid_pd is not None:

@@ -154,6 +154,12 @@ class JointSpec(_Strict):
     shaft_stiffness: Pos | None = None
 
 
+class ParallelSpec(_Strict):
+    type: Literal["parallel"]
+    branches: Annotated[list[Annotated[list["ElementSpec"], Field(min_length=1)]],
+                        Field(min_length=2)]
+
+
 class PinSpec(_Strict):
     type: Literal["pin"]
 
@@ -164,9 +170,12 @@ class SupportSpec(_Strict):
 
 ElementSpec = Annotated[
     Union[BeamSpec, TimoshenkoSpec, MassSpec, RigidBodySpec, GroundSpringSpec, HingeSpec,
-          PinSpec, SupportSpec, JointSpec],
+          PinSpec, SupportSpec, JointSpec, ParallelSpec],
     Field(discriminator="type"),
 ]
+
+
+ParallelSpec.model_rebuild()
 
 
 class BoundarySpec(_Strict):
@@ -229,7 +238,7 @@ _ALLOWED_ELEMENT_FIELDS = {
     "beam": sorted(BeamSpec.model_fields), "timoshenko_beam": sorted(TimoshenkoSpec.model_fields),
     "mass": sorted(MassSpec.model_fields), "rigid_body": sorted(RigidBodySpec.model_fields),
     "ground_spring": sorted(GroundSpringSpec.model_fields), "hinge": sorted(HingeSpec.model_fields),
-    "pin": ["type"], "support": ["type"], "joint": sorted(JointSpec.model_fields),
+    "pin": ["type"], "support": ["type"], "joint": sorted(JointSpec.model_fields), "parallel": ["branches", "type"],
 }
 
 

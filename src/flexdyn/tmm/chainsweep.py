@@ -67,7 +67,7 @@ def meeting_split(chain):
     """
     best, where = -1.0, None
     for i, el in enumerate(chain.elements):
-        if hasattr(el, "split") and el.length > best:
+        if getattr(el, "splittable", False) and el.length > best:
             best, where = el.length, i
     n = chain.n_elements
     if where is None:

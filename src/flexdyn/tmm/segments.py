@@ -31,6 +31,7 @@ class Segment(Member):
     """Consecutive members combined through their transfer matrices (internal use)."""
 
     type_name = "segment"
+    splittable = True
 
     def __init__(self, members):
         object.__setattr__(self, "members", tuple(members))
@@ -130,14 +131,14 @@ def group_short_members(elements, s2max, *, count, keep=()):
         # station i precedes element i (0-based); keep it as a station if required
         if i in keep and run:
             flush()
-        if isinstance(el, Member) and not isinstance(el, Segment) and \
-                getattr(el, "mass_per_length", None) is not None and \
-                _fits(run + [el], s2max, count):
+        uniform = isinstance(el, Member) and not isinstance(el, Segment) and \
+            hasattr(el, "field_terms")
+        if uniform and _fits(run + [el], s2max, count):
             run.append(el)
             smap[i + 1] = len(out) + 1
             continue
         flush()
-        if isinstance(el, Member) and not isinstance(el, Segment) and _fits([el], s2max, count):
+        if uniform and _fits([el], s2max, count):
             run.append(el)
             smap[i + 1] = len(out) + 1
             continue

@@ -251,14 +251,19 @@ class SweepState:
             self.ops.append(("X", nq))
         self._reduce()
 
-    def member(self, D, J0=None):
-        """Two-node member with dynamic stiffness ``D`` (n, 4, 4) from the station onward."""
+    def member(self, D, J0=None, pole_det=None):
+        """Two-node member with dynamic stiffness ``D`` (n, 4, 4) from the station onward.
+
+        ``pole_det`` (complex path): the entire function whose reciprocal carries the
+        member's poles, ``1 / det T_uf``; default ``det D_ab``. Composite members whose
+        internal clamped modes are not all poles of ``D_ab`` give their own.
+        """
         G = self.G
         Daa, Dab = D[:, 0:2, 0:2], D[:, 0:2, 2:4]
         Dbb = D[:, 2:4, 2:4]
         self.add_count(J0)
         if not self.lap.real:
-            dab = det2(Dab)
+            dab = det2(Dab) if pole_det is None else pole_det
             adab = np.abs(dab)
             with np.errstate(divide="ignore", invalid="ignore"):
                 self.pole_logdet = self.pole_logdet + np.log(adab)
