@@ -46,16 +46,21 @@ def run_cxroots(chain, region):
     count = [0]
 
     def f(z):
+        scalar = np.ndim(z) == 0
         z = np.asarray(z, dtype=complex)
         count[0] += z.size
         ph, la = F(z.ravel())
-        return (ph * np.exp(la - ref)).reshape(z.shape)
+        out = (ph * np.exp(la - ref)).reshape(z.shape)
+        return complex(out) if scalar else out
     t = time.perf_counter()
     res = Rectangle([x0, x1], [y0, y1]).roots(f, guess_roots_symmetry=None, verbose=False)
     return time.perf_counter() - t, count[0], np.array(res.roots, dtype=complex)
 
 
 def main():
+    import warnings
+
+    warnings.filterwarnings("ignore")
     try:
         import cxroots  # noqa: F401
         have = True

@@ -9,8 +9,9 @@ from numpy.testing import assert_allclose
 
 from flexdyn.analysis.frequencies import natural_frequencies
 from flexdyn.analysis.frf import frequency_response
-from flexdyn.model import (ELEMENT_TYPES, Beam, Chain, Controller, Element, GroundSpring,
-                           Hinge, Joint, Pin, PointMass, RigidBody, Support, TimoshenkoBeam)
+from flexdyn.model import (ELEMENT_TYPES, Angle, Beam, Chain, Controller, Element, GroundSpring,
+                           Hinge, Joint, Parallel, Pin, PointMass, RigidBody, Support,
+                           TimoshenkoBeam)
 from flexdyn.tmm.laplace import Laplace
 
 SAMPLES = [
@@ -24,7 +25,12 @@ SAMPLES = [
     Pin(),
     Support(),
     Joint(controller=Controller.pid(kp=80.0), to="link", motor_inertia=0.01),
+    Parallel(branches=[[Beam(length=0.7, EI=2.0, mass_per_length=1.5)],
+                       [Beam(length=0.3, EI=1.0, mass_per_length=1.0), PointMass(mass=0.1),
+                        Beam(length=0.4, EI=1.0, mass_per_length=1.0)]]),
+    Angle(angle_deg=90.0),
 ]
+PLANAR_ONLY = [e for e in SAMPLES if not isinstance(e, Angle)]
 
 
 def test_every_element_type_has_a_sample_and_the_interface():
@@ -38,7 +44,7 @@ def test_every_element_type_has_a_sample_and_the_interface():
         assert dataclasses.is_dataclass(e)
 
 
-@pytest.mark.parametrize("el", [e for e in SAMPLES if not isinstance(e, (Pin, Support))],
+@pytest.mark.parametrize("el", [e for e in PLANAR_ONLY if not isinstance(e, (Pin, Support))],
                          ids=lambda e: e.type_name)
 def test_transfer_matrix_has_unit_determinant(el):
     lap = Laplace.from_omega(np.array([0.5, 7.0, 30.0]))

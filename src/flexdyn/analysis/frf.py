@@ -87,6 +87,16 @@ class FrequencyResponse:
         return {"bode": P.bode, "nyquist": P.nyquist, "popov": P.popov}[kind](self, **kw)
 
 
+def _units(inp, out):
+    if (inp, out) in UNITS:
+        return UNITS[(inp, out)]
+    num = {"u": "m", "v": "m", "w": "m", "tx": "rad", "ty": "rad", "tz": "rad", "psi": "rad",
+           "N": "N", "Vy": "N", "Vz": "N", "V": "N", "T": "N m", "My": "N m", "Mz": "N m",
+           "M": "N m"}[out]
+    den = "N" if inp in ("N", "V", "Vy", "Vz") else "N m"
+    return f"{num}/{den}" if den == "N" else f"{num}/({den})"
+
+
 def omega_grid(text: str, *, log: bool, what: str = "--omega") -> np.ndarray:
     """Parse ``MIN:MAX:POINTS``."""
     parts = str(text).split(":")
@@ -129,9 +139,12 @@ def frequency_response(chain, *, input: str | tuple, output: str | tuple,
     -------
     FrequencyResponse
     """
-    i_st, i_kind = (parse_station_quantity(input, chain, allowed=INPUT_KINDS, what="--input")
+    K = chain.kind
+    inputs = INPUT_KINDS if K.name == "planar_bending" else K.forces
+    outputs = QUANTITIES if K.name == "planar_bending" else K.dofs + K.forces
+    i_st, i_kind = (parse_station_quantity(input, chain, allowed=inputs, what="--input")
                     if isinstance(input, str) else input)
-    o_st, o_q = (parse_station_quantity(output, chain, allowed=QUANTITIES, what="--output")
+    o_st, o_q = (parse_station_quantity(output, chain, allowed=outputs, what="--output")
                  if isinstance(output, str) else output)
     if (omega is None) == (s is None):
         raise InputError("give exactly one of omega and s", item="frequency_response")
@@ -142,12 +155,14 @@ def frequency_response(chain, *, input: str | tuple, output: str | tuple,
     else:
         lap = Laplace.from_s(s)
         axis = lap.s
-    f = np.zeros((lap.n, 2, 1), dtype=lap.dtype)
-    f[:, 0 if i_kind == "V" else 1, 0] = 1.0
+    forces = ("V", "M") if K.name == "planar_bending" else K.forces
+    dofs = ("w", "psi") if K.name == "planar_bending" else K.dofs
+    f = np.zeros((lap.n, K.d, 1), dtype=lap.dtype)
+    f[:, forces.index(i_kind), 0] = 1.0
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         u, p = station_states(chain, lap, loads={i_st: f}, nrhs=1, stations=[o_st])[o_st]
-    comp = {"w": (u, 0), "psi": (u, 1), "V": (p, 0), "M": (p, 1)}[o_q]
+    comp = (u, dofs.index(o_q)) if o_q in dofs else (p, forces.index(o_q))
     h = comp[0][:, comp[1], 0].astype(complex)
     return FrequencyResponse(omega=np.asarray(axis), response=h, input_station=i_st,
                              input_kind=i_kind, output_station=o_st, output_quantity=o_q,
-                             units=UNITS[(i_kind, o_q)], model_name=chain.name)
+                             units=_units(i_kind, o_q), model_name=chain.name)

@@ -24,7 +24,7 @@ def parse_station_quantity(text, chain, *, allowed, what):
         raise InputError(f"expected STATION:{'|'.join(allowed)} (e.g. right:{allowed[0]}), "
                          f"got {text!r}", item=what)
     st, qty = (p.strip() for p in text.split(":"))
-    q = _ALIASES.get(qty.lower()) if qty not in allowed else qty
+    q = qty if qty in allowed else _ALIASES.get(qty.lower())
     if q not in allowed:
         raise InputError(f"quantity {qty!r} is not one of {', '.join(allowed)}", item=what)
     station = chain.station_index(st, what=what)

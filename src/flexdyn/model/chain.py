@@ -46,9 +46,11 @@ class Chain:
     name: str = "model"
     source: str | None = None
     analyses: dict | None = field(default=None, repr=False)
+    state: str | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "elements", tuple(self.elements))
+        object.__setattr__(self, "state", self._infer_state())
         for side in ("left", "right"):
             kind = getattr(self, side)
             if kind not in BOUNDARY_KINDS:
@@ -62,6 +64,34 @@ class Chain:
                 raise ModelError(f"is not an element (got {type(el).__name__})",
                                  source=self.source, item=f"elements[{i}]")
         self._check_structure()
+
+    def _infer_state(self):
+        from flexdyn.model.elements import Angle
+
+        kinds = ("planar_bending", "planar_frame", "spatial")
+        if self.state is not None and self.state not in kinds:
+            raise ModelError(f"unknown state {self.state!r}; expected one of {', '.join(kinds)}",
+                             source=self.source, item="state")
+        angles = [el for el in self.elements if isinstance(el, Angle)]
+        axes = {getattr(el, "axis", None) for el in self.elements} - {None, "y"}
+        inferred = "spatial" if axes else ("planar_frame" if angles else "planar_bending")
+        if self.state is None:
+            return inferred
+        order = {k: i for i, k in enumerate(kinds)}
+        if order[self.state] < order[inferred]:
+            i = next(i for i, el in enumerate(self.elements)
+                     if isinstance(el, Angle) or getattr(el, "axis", None) not in (None, "y"))
+            raise ModelError(f"needs state {inferred} (the chain has "
+                             f"{'angles' if angles else 'out-of-plane axes'}); got {self.state}",
+                             source=self.source, item=f"elements[{i}]", field="type")
+        return self.state
+
+    @property
+    def kind(self):
+        """The :class:`flexdyn.tmm.kinds.Kind` of the chain's state."""
+        from flexdyn.tmm.kinds import KINDS
+
+        return KINDS[self.state]
 
     # ------------------------------------------------------------------ checks
     def _err(self, i, message, fieldname="type"):
@@ -165,7 +195,7 @@ class Chain:
     def mirrored(self) -> "Chain":
         """The chain seen from its right end (x -> L - x)."""
         return replace(self, elements=tuple(el.mirrored() for el in reversed(self.elements)),
-                       left=self.right, right=self.left, analyses=None)
+                       left=self.right, right=self.left, analyses=None, state=self.state)
 
     def with_elements(self, elements) -> "Chain":
         return replace(self, elements=tuple(elements))
@@ -193,60 +223,68 @@ class Chain:
     def rigid_body_modes(self) -> int:
         """Number of zero-frequency (rigid-body / mechanism) modes, from kinematics.
 
-        Zero-energy motions are piecewise linear: ``w(x) = w0 + psi0 x + sum_p dpsi_p
-        (x - x_p)`` over pins ``p`` left of ``x``. Boundary conditions, supports,
-        ground springs and hinges (``dpsi = 0``) are linear constraints on
-        ``(w0, psi0, dpsi_1..)``; the count is the dimension of their null space.
+        Zero-energy motions are rigid between releases: the station displacements are
+        linear in the rigid motion of the first segment (``d`` parameters) and one
+        rotation parameter per pin (or elbow joint without static stiffness); members and
+        rigid bodies carry them rigidly, angles rotate them. Boundary conditions,
+        supports, ground springs and base joints are linear constraints on the
+        parameters; the count is the dimension of their null space.
         """
+        from flexdyn.model.elements import Angle, Hinge, Member, RigidBody
         from flexdyn.model.joints import Joint
+
+        K = self.kind
+        d = K.d
+        L = max(self.total_length, 1e-300)
 
         def static_z(el):
             N, D = el.impedance_polys()
             d0 = np.polyval(D, 0.0)
             return np.inf if d0 == 0 else np.polyval(N, 0.0) / d0
 
-        L = max(self.total_length, 1e-300)
-        pins = [i for i, el in enumerate(self.elements) if isinstance(el, Pin) or (
-            isinstance(el, Joint) and el.to == "link" and static_z(el) == 0)]
-        npar = 2 + len(pins)
+        releases = [i for i, el in enumerate(self.elements)
+                    if isinstance(el, Pin) or (isinstance(el, Joint) and el.to == "link"
+                                               and static_z(el) == 0)]
+        npar = d + len(releases)
+        X = np.zeros((d, npar))
+        X[:, :d] = np.eye(d)
+        scale = np.ones(d)
+        for i in K.translations:
+            scale[i] = 1.0 / L          # rows in consistent units
         rows = []
-        x = 0.0
-        active = []  # pin parameter indices acting at the current station
 
-        def state_row(xpos, comp):
-            r = np.zeros(npar)
-            if comp == "w":
-                r[0], r[1] = 1.0, xpos / L
-                for j, xp in active:
-                    r[2 + j] = (xpos - xp) / L
-            else:
-                r[1] = 1.0
-                for j, _ in active:
-                    r[2 + j] = 1.0
-            return r
+        def fix(dofs):
+            for i in dofs:
+                rows.append(X[i] * scale[i])
 
-        bc = {"clamped": ("w", "psi"), "pinned": ("w",), "sliding": ("psi",), "free": ()}
-        for comp in bc[self.left]:
-            rows.append(state_row(0.0, comp))
+        fix(K.boundaries[self.left])
         for i, el in enumerate(self.elements):
-            if i in pins:
-                active.append((pins.index(i), x))
-            elif isinstance(el, Joint) and el.to == "ground" and static_z(el) != 0:
-                rows.append(state_row(x, "psi"))
+            if i in releases:
+                dof = K.rotation_dof(getattr(el, "axis", None))
+                X = X.copy()
+                X[dof] = 0.0
+                X[dof, d + releases.index(i)] = 1.0
+            elif isinstance(el, (Member, RigidBody)):
+                X = K.rigid_link(el.length) @ X
+            elif isinstance(el, Angle):
+                X = el.matrix(K) @ X
             elif isinstance(el, Support):
-                rows.append(state_row(x, "w"))
+                fix(K.translations)
             elif isinstance(el, GroundSpring):
                 if el.k > 0 or el.c > 0:
-                    rows.append(state_row(x, "w"))
+                    fix([t for t in K.translations if t != 0 or K.name == "planar_bending"])
+                if el.k_axial > 0 and K.name != "planar_bending":
+                    fix([0])
                 if el.k_rot > 0 or el.c_rot > 0:
-                    rows.append(state_row(x, "psi"))
-            x += el.length
-        for comp in bc[self.right]:
-            rows.append(state_row(x, comp))
+                    fix(K.rotations)
+            elif isinstance(el, Joint) and el.to == "ground" and static_z(el) != 0:
+                fix([K.rotation_dof(el.axis)])
+            elif isinstance(el, Hinge) or isinstance(el, Joint):
+                pass
+        fix(K.boundaries[self.right])
         if not rows:
             return npar
-        A = np.array(rows)
-        sv = np.linalg.svd(A, compute_uv=False)
+        sv = np.linalg.svd(np.array(rows), compute_uv=False)
         rank = int(np.sum(sv > 1e-10 * max(1.0, sv[0])))
         return npar - rank
 

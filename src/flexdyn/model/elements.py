@@ -28,7 +28,7 @@ from flexdyn.tmm.laplace import Laplace
 from flexdyn.tmm.uniform import timoshenko_dynamic_stiffness, timoshenko_transfer
 
 __all__ = ["Element", "Member", "Beam", "TimoshenkoBeam", "PointMass", "RigidBody",
-           "GroundSpring", "Hinge", "Pin", "Support"]
+           "GroundSpring", "Hinge", "Pin", "Support", "Angle"]
 
 
 def _check(value, name, *, positive=False, nonneg=False):
@@ -42,14 +42,71 @@ def _check(value, name, *, positive=False, nonneg=False):
         raise ModelError(f"must be >= 0 (got {value!r})", field=name)
 
 
-def _point_transfer(P):
-    """Transfer matrix of a point element with dynamic stiffness P (n, 2, 2)."""
-    n = P.shape[0]
-    T = np.zeros((n, 4, 4), dtype=P.dtype)
-    T[:, range(4), range(4)] = 1.0
-    # V+ = V- + P_ww w + P_wpsi psi ;  M+ = M- + P_psiw w + P_psipsi psi
-    T[:, 3, 0], T[:, 3, 1] = P[:, 0, 0], P[:, 0, 1]
-    T[:, 2, 0], T[:, 2, 1] = P[:, 1, 0], P[:, 1, 1]
+def _check_optional(obj, names):
+    for name in names:
+        v = getattr(obj, name)
+        if v is not None:
+            _check(v, name, positive=True)
+
+
+def _point_transfer(P, kind=None):
+    """Transfer matrix of a point element with dynamic stiffness P (n, d, d).
+
+    ``f+ = f- + P u``; state order ``[w, psi, M, V]`` (planar bending) or ``[u; f]``.
+    """
+    n, d = P.shape[0], P.shape[1]
+    if d == 2 and (kind is None or kind.name == "planar_bending"):
+        T = np.zeros((n, 4, 4), dtype=P.dtype)
+        T[:, range(4), range(4)] = 1.0
+        # V+ = V- + P_ww w + P_wpsi psi ;  M+ = M- + P_psiw w + P_psipsi psi
+        T[:, 3, 0], T[:, 3, 1] = P[:, 0, 0], P[:, 0, 1]
+        T[:, 2, 0], T[:, 2, 1] = P[:, 1, 0], P[:, 1, 1]
+        return T
+    T = np.zeros((n, 2 * d, 2 * d), dtype=P.dtype)
+    T[:, range(2 * d), range(2 * d)] = 1.0
+    T[:, d:, :d] = P
+    return T
+
+
+def _stiffness_to_transfer(D, d):
+    """Transfer matrix ``[u; f]_b = T [u; f]_a`` from a member's dynamic stiffness (short
+    members only: inverts ``D_ab``)."""
+    Daa, Dab, Dba, Dbb = D[:, :d, :d], D[:, :d, d:], D[:, d:, :d], D[:, d:, d:]
+    iDab = np.linalg.inv(Dab)
+    T = np.empty(D.shape, dtype=D.dtype)
+    T[:, :d, :d] = -iDab @ Daa            # u_b = D_ab^-1 (-f_a - D_aa u_a)
+    T[:, :d, d:] = -iDab
+    T[:, d:, :d] = Dba + Dbb @ T[:, :d, :d]
+    T[:, d:, d:] = Dbb @ T[:, :d, d:]
+    return T
+
+
+def _kind(kind):
+    from flexdyn.tmm.kinds import kind_of
+
+    return kind_of(kind)
+
+
+def _diag_point(lap, kind, trans, rot):
+    """Point dynamic stiffness with ``trans`` on translations, ``rot`` on rotations."""
+    P = np.zeros((lap.n, kind.d, kind.d), dtype=np.result_type(lap.dtype, np.asarray(trans),
+                                                               np.asarray(rot)))
+    for i in kind.translations:
+        P[:, i, i] = trans
+    for i in kind.rotations:
+        P[:, i, i] = rot
+    return P
+
+
+def _map_transfer(R, P, kind):
+    """Transfer of a rigid map ``u_b = R u_a`` with inertia ``P`` in ``u_a`` (``[u; f]`` order):
+    ``f_b = R^-T (f_a + P u_a)``."""
+    n, d = P.shape[0], kind.d
+    Rit = np.linalg.inv(R).T
+    T = np.zeros((n, 2 * d, 2 * d), dtype=P.dtype)
+    T[:, :d, :d] = R
+    T[:, d:, :d] = Rit @ P
+    T[:, d:, d:] = Rit
     return T
 
 
@@ -68,8 +125,8 @@ class Element:
     def sweep(self, state, lap: Laplace) -> None:  # pragma: no cover - abstract
         raise NotImplementedError
 
-    def transfer(self, lap: Laplace) -> np.ndarray:
-        """Exact transfer matrix (n, 4, 4), state ``[w, psi, M, V]``."""
+    def transfer(self, lap: Laplace, kind=None) -> np.ndarray:
+        """Exact transfer matrix (n, 2d, 2d); state ``[w, psi, M, V]`` or ``[u; f]``."""
         raise NotImplementedError(f"{self.type_name} releases a state variable and has no "
                                   "transfer matrix")
 
@@ -108,10 +165,17 @@ class Member(Element):
 
     def sweep(self, state, lap):
         if state.count is not None:
-            D, J0 = self.dynamic_stiffness(lap, count=True)
+            D, J0 = self.kind_stiffness(lap, state.kind, count=True)
             state.member(D, J0)
         else:
-            state.member(self.dynamic_stiffness(lap))
+            state.member(self.kind_stiffness(lap, state.kind))
+
+    def kind_stiffness(self, lap, kind=None, *, count=False):
+        """Dynamic stiffness (n, 2d, 2d) for the state kind (planar bending by default)."""
+        K = _kind(kind)
+        if K.name == "planar_bending":
+            return self.dynamic_stiffness(lap, count=count)
+        return _assemble_member(self, lap, K, count)
 
     def clamped_count(self, omega) -> np.ndarray:
         """Number of clamped-clamped natural frequencies of the member below ``omega``."""
@@ -150,6 +214,10 @@ class Beam(Member):
     mass_per_length: float
     kelvin_voigt: float = 0.0
     damping_per_length: float = 0.0
+    EA: float | None = None
+    GJ: float | None = None
+    EI_z: float | None = None
+    polar_inertia_per_length: float | None = None
 
     def __post_init__(self):
         _check(self.length, "length", positive=True)
@@ -157,12 +225,16 @@ class Beam(Member):
         _check(self.mass_per_length, "mass_per_length", positive=True)
         _check(self.kelvin_voigt, "kelvin_voigt", nonneg=True)
         _check(self.damping_per_length, "damping_per_length", nonneg=True)
+        _check_optional(self, ("EA", "GJ", "EI_z", "polar_inertia_per_length"))
 
     @classmethod
     def from_section(cls, *, length: float, section: Section, material: Material, **kw):
-        """Beam with ``EI = E I`` and ``mass_per_length = density A``."""
+        """Beam with ``EI = E I``, ``mass_per_length = density A`` and, for frames and
+        spatial chains, ``EA``, ``GJ``, ``EI_z`` and the polar inertia."""
         p = section_properties(section, material)
-        return cls(length=length, EI=p.EI, mass_per_length=p.mass_per_length, **kw)
+        return cls(length=length, EI=p.EI, mass_per_length=p.mass_per_length, EA=p.EA,
+                   GJ=p.GJ, EI_z=p.EI_z, polar_inertia_per_length=p.polar_inertia_per_length,
+                   **kw)
 
     @property
     def damped(self):
@@ -187,7 +259,9 @@ class Beam(Member):
         return eb_clamped_count(EI=self.EI, rhoA=self.mass_per_length, length=self.length,
                                 omega=np.asarray(omega, dtype=float))
 
-    def transfer(self, lap):
+    def transfer(self, lap, kind=None):
+        if _kind(kind).name != "planar_bending":
+            return _stiffness_to_transfer(self.kind_stiffness(lap, kind), _kind(kind).d)
         EI, mass = self._terms(lap)
         return timoshenko_transfer(EI=EI, kGA=np.inf, mass_term=mass,
                                    rhoI_s2=np.zeros_like(mass), length=self.length)
@@ -227,6 +301,11 @@ class TimoshenkoBeam(Member):
     rotary_inertia_per_length: float = 0.0
     kelvin_voigt: float = 0.0
     damping_per_length: float = 0.0
+    EA: float | None = None
+    GJ: float | None = None
+    EI_z: float | None = None
+    rotary_inertia_per_length_z: float | None = None
+    polar_inertia_per_length: float | None = None
 
     def __post_init__(self):
         _check(self.length, "length", positive=True)
@@ -236,13 +315,17 @@ class TimoshenkoBeam(Member):
         _check(self.rotary_inertia_per_length, "rotary_inertia_per_length", nonneg=True)
         _check(self.kelvin_voigt, "kelvin_voigt", nonneg=True)
         _check(self.damping_per_length, "damping_per_length", nonneg=True)
+        _check_optional(self, ("EA", "GJ", "EI_z", "rotary_inertia_per_length_z",
+                               "polar_inertia_per_length"))
 
     @classmethod
     def from_section(cls, *, length: float, section: Section, material: Material, **kw):
         """Timoshenko beam from a section and material (Cowper shear coefficient)."""
         p = section_properties(section, material)
         return cls(length=length, EI=p.EI, kGA=p.kGA, mass_per_length=p.mass_per_length,
-                   rotary_inertia_per_length=p.rotary_inertia_per_length, **kw)
+                   rotary_inertia_per_length=p.rotary_inertia_per_length, EA=p.EA, GJ=p.GJ,
+                   EI_z=p.EI_z, rotary_inertia_per_length_z=p.rotary_inertia_per_length_z,
+                   polar_inertia_per_length=p.polar_inertia_per_length, **kw)
 
     @property
     def damped(self):
@@ -261,7 +344,9 @@ class TimoshenkoBeam(Member):
         return timoshenko_dynamic_stiffness(EI=EI, kGA=kGA, mass_term=mass, rhoI_s2=rot,
                                             length=self.length, count=count)
 
-    def transfer(self, lap):
+    def transfer(self, lap, kind=None):
+        if _kind(kind).name != "planar_bending":
+            return _stiffness_to_transfer(self.kind_stiffness(lap, kind), _kind(kind).d)
         EI, kGA, mass, rot = self._terms(lap)
         return timoshenko_transfer(EI=EI, kGA=kGA, mass_term=mass, rhoI_s2=rot,
                                    length=self.length)
@@ -305,11 +390,16 @@ class PointMass(Element):
         P[:, 1, 1] = self.inertia * lap.s2
         return P
 
-    def sweep(self, state, lap):
-        state.add_point(self.stiffness(lap))
+    def kind_point(self, lap, kind):
+        if kind.name == "planar_bending":
+            return self.stiffness(lap)
+        return _diag_point(lap, kind, self.mass * lap.s2, self.inertia * lap.s2)
 
-    def transfer(self, lap):
-        return _point_transfer(self.stiffness(lap))
+    def sweep(self, state, lap):
+        state.add_point(self.kind_point(lap, state.kind))
+
+    def transfer(self, lap, kind=None):
+        return _point_transfer(self.kind_point(lap, _kind(kind)), _kind(kind))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -324,11 +414,12 @@ class GroundSpring(Element):
     k_rot: float = 0.0
     c: float = 0.0
     c_rot: float = 0.0
+    k_axial: float = 0.0
 
     def __post_init__(self):
-        for name in ("k", "k_rot", "c", "c_rot"):
+        for name in ("k", "k_rot", "c", "c_rot", "k_axial"):
             _check(getattr(self, name), name, nonneg=True)
-        if self.k == self.k_rot == self.c == self.c_rot == 0:
+        if self.k == self.k_rot == self.c == self.c_rot == self.k_axial == 0:
             raise ModelError("all spring and damper constants are zero", field="k")
 
     @property
@@ -343,11 +434,23 @@ class GroundSpring(Element):
         P[:, 1, 1] = self.k_rot + (self.c_rot * lap.s if self.c_rot else 0.0)
         return P
 
-    def sweep(self, state, lap):
-        state.add_point(self.stiffness(lap))
+    def kind_point(self, lap, kind):
+        """Springs: ``k`` on the transverse translations, ``k_axial`` along the local x axis,
+        ``k_rot`` on every rotation (planar frames: the in-plane one)."""
+        if kind.name == "planar_bending":
+            return self.stiffness(lap)
+        self._require_undamped(lap)
+        kt = self.k + (self.c * lap.s if self.c else 0.0)
+        kr = self.k_rot + (self.c_rot * lap.s if self.c_rot else 0.0)
+        P = _diag_point(lap, kind, kt, kr)
+        P[:, 0, 0] = self.k_axial
+        return P
 
-    def transfer(self, lap):
-        return _point_transfer(self.stiffness(lap))
+    def sweep(self, state, lap):
+        state.add_point(self.kind_point(lap, state.kind))
+
+    def transfer(self, lap, kind=None):
+        return _point_transfer(self.kind_point(lap, _kind(kind)), _kind(kind))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -381,10 +484,27 @@ class RigidBody(Element):
         """Kinematic matrix ``R``."""
         return np.array([[1.0, self.length], [0.0, 1.0]])
 
-    def sweep(self, state, lap):
-        state.map(self.link(), self.inertia(lap))
+    def kind_inertia(self, lap, kind):
+        """``s^2 (m A_t^T A_t + J A_r^T A_r)``: the mass at the centre of mass (on the local
+        x axis at ``cg``), rotary inertia ``inertia_cg`` about every axis."""
+        if kind.name == "planar_bending":
+            return self.inertia(lap)
+        At = kind.rigid_link(self.cg)[list(kind.translations)]
+        Ar = np.eye(kind.d)[list(kind.rotations)]
+        M = self.mass * At.T @ At + self.inertia_cg * Ar.T @ Ar
+        return lap.s2[:, None, None] * M[None]
 
-    def transfer(self, lap):
+    def sweep(self, state, lap):
+        K = state.kind
+        if K.name == "planar_bending":
+            state.map(self.link(), self.inertia(lap))
+        else:
+            state.map(K.rigid_link(self.length), self.kind_inertia(lap, K))
+
+    def transfer(self, lap, kind=None):
+        K = _kind(kind)
+        if K.name != "planar_bending":
+            return _map_transfer(K.rigid_link(self.length), self.kind_inertia(lap, K), K)
         R = self.link()
         Rit = np.linalg.inv(R).T
         P = self.inertia(lap)
@@ -409,14 +529,24 @@ class Hinge(Element):
 
     type_name: ClassVar[str] = "hinge"
     k_rot: float
+    axis: str | None = None
 
     def __post_init__(self):
         _check(self.k_rot, "k_rot", positive=True)
 
     def sweep(self, state, lap):
-        state.release(np.full(lap.n, self.k_rot, dtype=lap.dtype))
+        state.release(np.full(lap.n, self.k_rot, dtype=lap.dtype),
+                      state.kind.rotation_dof(self.axis))
 
-    def transfer(self, lap):
+    def transfer(self, lap, kind=None):
+        K = _kind(kind)
+        if K.name != "planar_bending":
+            d = K.d
+            i = K.rotation_dof(self.axis)
+            T = np.zeros((lap.n, 2 * d, 2 * d), dtype=lap.dtype)
+            T[:, range(2 * d), range(2 * d)] = 1.0
+            T[:, i, d + i] = 1.0 / self.k_rot
+            return T
         T = np.zeros((lap.n, 4, 4), dtype=lap.dtype)
         T[:, range(4), range(4)] = 1.0
         T[:, 1, 2] = 1.0 / self.k_rot
@@ -428,9 +558,10 @@ class Pin(Element):
     """Moment-free hinge: ``M = 0`` on both sides, the slope is free to jump."""
 
     type_name: ClassVar[str] = "pin"
+    axis: str | None = None
 
     def sweep(self, state, lap):
-        state.release(np.zeros(lap.n, dtype=lap.dtype))
+        state.release(np.zeros(lap.n, dtype=lap.dtype), state.kind.rotation_dof(self.axis))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -440,4 +571,69 @@ class Support(Element):
     type_name: ClassVar[str] = "support"
 
     def sweep(self, state, lap):
-        state.constrain((1.0, 0.0))
+        for i in state.kind.translations:
+            state.constrain(np.eye(state.kind.d)[i])
+
+
+def _assemble_member(member, lap, kind, count):
+    from flexdyn.model.frames import member_blocks
+
+    member._require_undamped(lap)
+    D, J = member_blocks(member, lap, kind, count)
+    return (D, J) if count else D
+
+
+@dataclass(frozen=True, kw_only=True)
+class Angle(Element):
+    """A turn of the local frame at a station (Book 1976: "angle in the arm shape").
+
+    The following elements' x axis is turned by ``angle_deg`` about the current frame's
+    ``axis`` (right-handed): in a planar frame about y (in the plane of vibration); in a
+    spatial chain about x, y or z (y: in the x-z plane, z: out of it). Displacements and
+    forces are re-expressed in the new frame, ``u_new = R u_old``.
+    """
+
+    type_name: ClassVar[str] = "angle"
+    angle_deg: float
+    axis: str = "y"
+    reversed_: bool = False
+
+    def __post_init__(self):
+        _check(self.angle_deg, "angle_deg")
+        if self.axis not in ("x", "y", "z"):
+            raise ModelError(f"must be x, y or z (got {self.axis!r})", field="axis")
+
+    def matrix(self, kind):
+        """``R`` (d, d) for the state kind."""
+        from flexdyn.model.frames import rotation_matrix
+
+        if kind.name == "planar_bending":
+            raise ModelError("an angle needs state planar_frame or spatial", item="angle",
+                             field="type")
+        R3 = rotation_matrix(self.axis, np.radians(self.angle_deg))
+        if kind.name == "planar_frame":
+            if self.axis != "y":
+                raise ModelError("a planar frame turns about y only (use state: spatial)",
+                                 field="axis")
+            # (u, w) are the x and z components; psi = -ty is unchanged
+            R = np.array([[R3[0, 0], R3[0, 2], 0.0], [R3[2, 0], R3[2, 2], 0.0],
+                          [0.0, 0.0, 1.0]])
+        else:
+            R = np.zeros((6, 6))
+            R[:3, :3] = R3
+            R[3:, 3:] = R3
+        if self.reversed_:
+            Q = kind.mirror
+            R = Q @ R.T @ Q
+        return R
+
+    def sweep(self, state, lap):
+        state.map(self.matrix(state.kind))
+
+    def transfer(self, lap, kind=None):
+        K = _kind(kind)
+        R = self.matrix(K)
+        return _map_transfer(R, np.zeros((lap.n, K.d, K.d), dtype=lap.dtype), K)
+
+    def mirrored(self):
+        return replace(self, reversed_=not self.reversed_)

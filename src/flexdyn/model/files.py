@@ -37,6 +37,10 @@ def element_from_spec(spec) -> E.Element:
     t = spec.type
     if t in ("beam", "timoshenko_beam"):
         damping = dict(kelvin_voigt=spec.kelvin_voigt, damping_per_length=spec.damping_per_length)
+        extra = {k: getattr(spec, k) for k in ("EA", "GJ", "EI_z", "polar_inertia_per_length")
+                 if getattr(spec, k) is not None}
+        if t == "timoshenko_beam" and spec.rotary_inertia_per_length_z is not None:
+            extra["rotary_inertia_per_length_z"] = spec.rotary_inertia_per_length_z
         if spec.section is not None:
             section = _section(spec.section)
             material = Material(E=spec.material.E, G=spec.material.G,
@@ -53,25 +57,31 @@ def element_from_spec(spec) -> E.Element:
                                         spec.rotary_inertia_per_length
                                         if spec.rotary_inertia_per_length is not None
                                         else p.rotary_inertia_per_length),
+                                    EA=p.EA, GJ=p.GJ, EI_z=p.EI_z,
+                                    rotary_inertia_per_length_z=p.rotary_inertia_per_length_z,
+                                    polar_inertia_per_length=p.polar_inertia_per_length,
                                     **damping)
         if t == "beam":
             return E.Beam(length=spec.length, EI=spec.EI, mass_per_length=spec.mass_per_length,
-                          **damping)
+                          **damping, **extra)
         return E.TimoshenkoBeam(length=spec.length, EI=spec.EI, kGA=spec.kGA,
                                 mass_per_length=spec.mass_per_length,
                                 rotary_inertia_per_length=spec.rotary_inertia_per_length or 0.0,
-                                **damping)
+                                **damping, **extra)
     if t == "mass":
         return E.PointMass(mass=spec.mass, inertia=spec.inertia)
     if t == "rigid_body":
         return E.RigidBody(mass=spec.mass, inertia_cg=spec.inertia_cg, length=spec.length,
                            cg=spec.cg)
     if t == "ground_spring":
-        return E.GroundSpring(k=spec.k, k_rot=spec.k_rot, c=spec.c, c_rot=spec.c_rot)
+        return E.GroundSpring(k=spec.k, k_rot=spec.k_rot, c=spec.c, c_rot=spec.c_rot,
+                              k_axial=spec.k_axial)
     if t == "hinge":
-        return E.Hinge(k_rot=spec.k_rot)
+        return E.Hinge(k_rot=spec.k_rot, axis=spec.axis)
     if t == "pin":
-        return E.Pin()
+        return E.Pin(axis=spec.axis)
+    if t == "angle":
+        return E.Angle(angle_deg=spec.angle_deg, axis=spec.axis)
     if t == "support":
         return E.Support()
     if t == "parallel":
@@ -89,7 +99,7 @@ def element_from_spec(spec) -> E.Element:
         else:
             ctrl, design = Controller.pid(kp=c.kp or 0.0, kd=c.kd or 0.0, ki=c.ki or 0.0), None
         return Joint(controller=ctrl, to=spec.to, motor_inertia=spec.motor_inertia,
-                     gear_ratio=spec.gear_ratio,
+                     gear_ratio=spec.gear_ratio, axis=spec.axis,
                      shaft_stiffness=spec.shaft_stiffness or float("inf"), design=design)
     raise ModelError(f"unknown element type {t!r}")  # pragma: no cover - schema prevents
 
@@ -115,7 +125,7 @@ def chain_from_dict(data, *, source: str | None = None) -> Chain:
             elements[i] = rigid_pd_joint(elements, i, **el.design["rigid_pd"])
     analyses = spec.analyses.model_dump(exclude_none=True) if spec.analyses else None
     return Chain(elements=elements, left=spec.boundary.left, right=spec.boundary.right,
-                 name=spec.name, source=source, analyses=analyses)
+                 name=spec.name, source=source, analyses=analyses, state=spec.state)
 
 
 def load_model(path: str | Path) -> Chain:

@@ -121,6 +121,7 @@ class Joint(Element):
     motor_inertia: float = 0.0
     gear_ratio: float = 1.0
     shaft_stiffness: float = math.inf
+    axis: str | None = None
     design: dict | None = field(default=None, compare=False)
 
     def __post_init__(self):
@@ -172,22 +173,32 @@ class Joint(Element):
 
     def sweep(self, state, lap):
         Z = self.impedance(lap)
+        K = state.kind
+        i = K.rotation_dof(self.axis)
         if self.to == "ground":
-            P = np.zeros((lap.n, 2, 2), dtype=np.result_type(Z, lap.dtype))
-            P[:, 1, 1] = Z
+            P = np.zeros((lap.n, K.d, K.d), dtype=np.result_type(Z, lap.dtype))
+            P[:, i, i] = Z
             state.add_point(P)
         else:
-            state.release(Z)
+            state.release(Z, i)
 
-    def transfer(self, lap):
+    def transfer(self, lap, kind=None):
+        from flexdyn.tmm.kinds import kind_of
+
+        K = kind_of(kind or "planar_bending")
         Z = self.impedance(lap)
+        i = K.rotation_dof(self.axis)
         if self.to == "ground":
-            P = np.zeros((lap.n, 2, 2), dtype=np.result_type(Z, lap.dtype))
-            P[:, 1, 1] = Z
-            return _point_transfer(P)
-        T = np.zeros((lap.n, 4, 4), dtype=np.result_type(Z, lap.dtype))
-        T[:, range(4), range(4)] = 1.0
-        T[:, 1, 2] = 1.0 / Z
+            P = np.zeros((lap.n, K.d, K.d), dtype=np.result_type(Z, lap.dtype))
+            P[:, i, i] = Z
+            return _point_transfer(P, K)
+        d = K.d
+        T = np.zeros((lap.n, 2 * d, 2 * d), dtype=np.result_type(Z, lap.dtype))
+        T[:, range(2 * d), range(2 * d)] = 1.0
+        if K.name == "planar_bending":
+            T[:, 1, 2] = 1.0 / Z
+        else:
+            T[:, i, d + i] = 1.0 / Z
         return T
 
 

@@ -55,6 +55,10 @@ class _BeamBase(_Strict):
     length: Pos
     EI: Pos | None = None
     mass_per_length: Pos | None = None
+    EA: Pos | None = None
+    GJ: Pos | None = None
+    EI_z: Pos | None = None
+    polar_inertia_per_length: Pos | None = None
     section: SectionSpec | None = None
     material: MaterialSpec | None = None
     kelvin_voigt: NonNeg = 0.0
@@ -87,6 +91,7 @@ class TimoshenkoSpec(_BeamBase):
     type: Literal["timoshenko_beam"]
     kGA: Pos | None = None
     rotary_inertia_per_length: NonNeg | None = None
+    rotary_inertia_per_length_z: NonNeg | None = None
     shear_coefficient: Pos | None = None
 
     _direct: ClassVar[tuple] = ("EI", "kGA", "mass_per_length")
@@ -112,11 +117,22 @@ class GroundSpringSpec(_Strict):
     k_rot: NonNeg = 0.0
     c: NonNeg = 0.0
     c_rot: NonNeg = 0.0
+    k_axial: NonNeg = 0.0
+
+
+Axis = Literal["x", "y", "z"]
 
 
 class HingeSpec(_Strict):
     type: Literal["hinge"]
     k_rot: Pos
+    axis: Axis | None = None
+
+
+class AngleSpec(_Strict):
+    type: Literal["angle"]
+    angle_deg: Real
+    axis: Axis = "y"
 
 
 class RigidPDSpec(_Strict):
@@ -148,6 +164,7 @@ class ControllerSpec(_Strict):
 class JointSpec(_Strict):
     type: Literal["joint"]
     to: Literal["ground", "link"] = "ground"
+    axis: Axis | None = None
     controller: ControllerSpec
     motor_inertia: NonNeg = 0.0
     gear_ratio: Pos = 1.0
@@ -162,6 +179,7 @@ class ParallelSpec(_Strict):
 
 class PinSpec(_Strict):
     type: Literal["pin"]
+    axis: Axis | None = None
 
 
 class SupportSpec(_Strict):
@@ -170,7 +188,7 @@ class SupportSpec(_Strict):
 
 ElementSpec = Annotated[
     Union[BeamSpec, TimoshenkoSpec, MassSpec, RigidBodySpec, GroundSpringSpec, HingeSpec,
-          PinSpec, SupportSpec, JointSpec, ParallelSpec],
+          PinSpec, SupportSpec, JointSpec, ParallelSpec, AngleSpec],
     Field(discriminator="type"),
 ]
 
@@ -229,6 +247,7 @@ class AnalysesSpec(_Strict):
 class ModelFile(_Strict):
     name: str = "model"
     description: str | None = None
+    state: Literal["planar_bending", "planar_frame", "spatial"] | None = None
     boundary: BoundarySpec
     elements: Annotated[list[ElementSpec], Field(min_length=1)]
     analyses: AnalysesSpec | None = None
@@ -238,7 +257,8 @@ _ALLOWED_ELEMENT_FIELDS = {
     "beam": sorted(BeamSpec.model_fields), "timoshenko_beam": sorted(TimoshenkoSpec.model_fields),
     "mass": sorted(MassSpec.model_fields), "rigid_body": sorted(RigidBodySpec.model_fields),
     "ground_spring": sorted(GroundSpringSpec.model_fields), "hinge": sorted(HingeSpec.model_fields),
-    "pin": ["type"], "support": ["type"], "joint": sorted(JointSpec.model_fields), "parallel": ["branches", "type"],
+    "pin": ["axis", "type"], "support": ["type"], "joint": sorted(JointSpec.model_fields), "parallel": ["branches", "type"],
+    "angle": sorted(AngleSpec.model_fields),
 }
 
 

@@ -49,10 +49,19 @@ class Material:
 
 
 class Section:
-    """Base class: ``area``, ``second_moment`` (about the bending axis), ``shear_coefficient(nu)``."""
+    """Base class: ``area``, ``second_moment`` (about y: bending in the x-z plane),
+    ``second_moment_z`` (about z), ``torsion_constant`` (Saint-Venant), ``shear_coefficient(nu)``."""
 
     area: float
     second_moment: float
+
+    @property
+    def second_moment_z(self) -> float:
+        return self.second_moment
+
+    @property
+    def torsion_constant(self) -> float:  # pragma: no cover - overridden
+        raise NotImplementedError
 
     def shear_coefficient(self, nu: float) -> float:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -78,6 +87,10 @@ class Circle(Section):
     def shear_coefficient(self, nu: float) -> float:
         return 6.0 * (1.0 + nu) / (7.0 + 6.0 * nu)
 
+    @property
+    def torsion_constant(self) -> float:
+        return math.pi * self.radius**4 / 2.0
+
 
 @dataclass(frozen=True)
 class Rectangle(Section):
@@ -100,6 +113,18 @@ class Rectangle(Section):
 
     def shear_coefficient(self, nu: float) -> float:
         return 10.0 * (1.0 + nu) / (12.0 + 11.0 * nu)
+
+    @property
+    def second_moment_z(self) -> float:
+        return self.height * self.width**3 / 12.0
+
+    @property
+    def torsion_constant(self) -> float:
+        """Saint-Venant: ``a b^3/3 [1 - 192/pi^5 (b/a) sum_odd tanh(n pi a / 2b) / n^5]``
+        (Timoshenko & Goodier), ``a >= b`` the sides."""
+        a, b = max(self.width, self.height), min(self.width, self.height)
+        acc = sum(math.tanh(n * math.pi * a / (2 * b)) / n**5 for n in range(1, 40, 2))
+        return a * b**3 / 3.0 * (1.0 - 192.0 / math.pi**5 * (b / a) * acc)
 
 
 @dataclass(frozen=True)
@@ -128,6 +153,10 @@ class Tube(Section):
     def second_moment(self) -> float:
         return math.pi * (self.outer_radius**4 - self.inner_radius**4) / 4.0
 
+    @property
+    def torsion_constant(self) -> float:
+        return math.pi * (self.outer_radius**4 - self.inner_radius**4) / 2.0
+
     def shear_coefficient(self, nu: float) -> float:
         m = self.inner_radius / self.outer_radius
         m2 = m * m
@@ -143,15 +172,27 @@ class SectionProperties:
     mass_per_length: float
     rotary_inertia_per_length: float
     shear_coefficient: float
+    EA: float = 0.0
+    GJ: float = 0.0
+    EI_z: float = 0.0
+    rotary_inertia_per_length_z: float = 0.0
+    polar_inertia_per_length: float = 0.0
 
 
 def section_properties(section: Section, material: Material) -> SectionProperties:
-    """``EI = E I``, ``kGA = k G A`` (Cowper ``k``), ``rhoA``, ``rhoI``."""
+    """``EI = E I``, ``kGA = k G A`` (Cowper ``k``), ``rhoA``, ``rhoI``; for frames and
+    spatial chains also ``EA``, ``GJ = G J_t``, ``EI_z`` and ``rho (I_y + I_z)``."""
     k = section.shear_coefficient(material.nu)
+    rho = material.density
     return SectionProperties(
         EI=material.E * section.second_moment,
         kGA=k * material.G * section.area,
-        mass_per_length=material.density * section.area,
-        rotary_inertia_per_length=material.density * section.second_moment,
+        mass_per_length=rho * section.area,
+        rotary_inertia_per_length=rho * section.second_moment,
         shear_coefficient=k,
+        EA=material.E * section.area,
+        GJ=material.G * section.torsion_constant,
+        EI_z=material.E * section.second_moment_z,
+        rotary_inertia_per_length_z=rho * section.second_moment_z,
+        polar_inertia_per_length=rho * (section.second_moment + section.second_moment_z),
     )

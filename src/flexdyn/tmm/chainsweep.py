@@ -21,7 +21,8 @@ import numpy as np
 from flexdyn.tmm.laplace import Laplace
 from flexdyn.tmm.segments import group_short_members
 from flexdyn.tmm.small import cmul, inv2, mul
-from flexdyn.tmm.sweep import Q_MIRROR, SweepState
+from flexdyn.tmm.kinds import kind_of
+from flexdyn.tmm.sweep import SweepState
 
 __all__ = ["sweep_to", "count_below", "characteristic", "entire_characteristic",
            "station_states", "solve", "meeting_split"]
@@ -38,7 +39,7 @@ def sweep_to(chain, lap: Laplace, *, stop: int | None = None, count: bool = Fals
     """
     n = chain.n_elements
     stop = n if stop is None else stop
-    state = SweepState(lap, chain.left, count=count, nrhs=nrhs, record=ops)
+    state = SweepState(lap, chain.left, count=count, nrhs=nrhs, record=ops, kind=kind_of(chain))
     states = []
     for k in range(0, stop + 1):
         if k > 0:
@@ -81,13 +82,14 @@ def meeting_split(chain):
 
 def _intersection(left, right):
     """Coordinates of the meeting station seen from both sides: u = GL AL x = GR AR x."""
-    return _intersection_of(left.G.tobytes(), left.G.shape, right.G.tobytes(), right.G.shape)
+    return _intersection_of(left.G.tobytes(), left.G.shape, right.G.tobytes(), right.G.shape,
+                            left.kind.name)
 
 
 @lru_cache(maxsize=256)
-def _intersection_of(gl, gl_shape, gr, gr_shape):
+def _intersection_of(gl, gl_shape, gr, gr_shape, kind):
     GL = np.frombuffer(gl).reshape(gl_shape)
-    GR = Q_MIRROR @ np.frombuffer(gr).reshape(gr_shape)
+    GR = kind_of(kind).mirror @ np.frombuffer(gr).reshape(gr_shape)
     nL = GL.shape[1]
     Mt = np.hstack([GL, -GR])
     if Mt.shape[1]:
@@ -102,8 +104,10 @@ def _intersection_of(gl, gl_shape, gr, gr_shape):
 def _computational(chain, s2max, count):
     """Meeting split and grouping of a chain for a frequency scale (cached per chain)."""
     split, m, _ = meeting_split(chain)
-    grouped, gmap = group_short_members(split.elements, s2max, count=count, keep=(m,))
-    split, m = split.with_elements(grouped), int(gmap[m])
+    if chain.state == "planar_bending":
+        # transfer-matrix segments are written for the 4-state bending path
+        grouped, gmap = group_short_members(split.elements, s2max, count=count, keep=(m,))
+        split, m = split.with_elements(grouped), int(gmap[m])
     return split, split.mirrored(), m
 
 
@@ -190,16 +194,17 @@ def entire_characteristic(chain, lap: Laplace, *, s2max: float | None = None):
     return phase, logabs
 
 
-def _mirror_loads(loads, n):
+def _mirror_loads(loads, n, kind):
     if not loads:
         return None
-    return {n - k: Q_MIRROR @ f for k, f in loads.items()}
+    Q = kind_of(kind).mirror
+    return {n - k: Q @ f for k, f in loads.items()}
 
 
 def _combine(left: SweepState, right: SweepState, f_here, nrhs, station, n):
     """Solve at the meeting station; returns u (n_s, 2, nrhs) and f = [V, M] (n_s, 2, nrhs)."""
     GL = left.G
-    GR = Q_MIRROR @ right.G            # right state's map in original coordinates
+    GR = right.kind.mirror @ right.G   # right state's map in original coordinates
     ns = left.K.shape[0]
     dtype = np.result_type(left.K, right.K)
     AL, AR = _intersection(left, right)
@@ -227,19 +232,20 @@ def _combine(left: SweepState, right: SweepState, f_here, nrhs, station, n):
         gR = gR - right.r
     # p_L (= internal [V, M] left of the junction) from G_L^T p_L = g_L and
     # G_R^T (f_j - p_L) = g_R
+    d = left.d
     A = np.vstack([GL.T, GR.T])
     rhs = np.concatenate([gL, (cmul(GR.T, fj) if fj is not None else 0.0) - gR], axis=1)
-    if A.shape[0] and np.linalg.matrix_rank(A, tol=1e-12) == 2:
+    if A.shape[0] and np.linalg.matrix_rank(A, tol=1e-12) == d:
         p = cmul(np.linalg.pinv(A), rhs)
     else:
-        p = np.full((ns, 2, nrhs), np.nan, dtype=dtype)
+        p = np.full((ns, d, nrhs), np.nan, dtype=dtype)
         if A.shape[0]:
             # determined combinations only; report the rest as undetermined (NaN)
             _, sv, vt = np.linalg.svd(A)
             rk = int(np.sum(sv > 1e-12))
             full = cmul(np.linalg.pinv(A), rhs)
-            for comp in range(2):
-                e = np.zeros(2)
+            for comp in range(d):
+                e = np.zeros(d)
                 e[comp] = 1.0
                 if np.linalg.norm(e - vt[:rk].T @ (vt[:rk] @ e)) < 1e-9:
                     p[:, comp] = full[:, comp]
@@ -273,7 +279,7 @@ def station_states(chain, lap: Laplace, *, loads: dict | None, nrhs: int, statio
     stations = sorted(set(int(s) for s in stations))
     out = {}
     mirror = chain.mirrored()
-    mloads = _mirror_loads(loads, n)
+    mloads = _mirror_loads(loads, n, chain)
     if len(stations) == 1:
         j = stations[0]
         left = sweep_to(chain, lap, stop=j, loads=loads, nrhs=nrhs)
@@ -289,35 +295,35 @@ def station_states(chain, lap: Laplace, *, loads: dict | None, nrhs: int, statio
 
 
 # --------------------------------------------------------------------------- solve
-def _member_end_forces(el, lap, ua, ub):
-    """Internal forces [V, M] at both ends of a member from its end displacements."""
-    D = el.dynamic_stiffness(lap)
-    pa = mul(D[:, 0:2, 0:2], ua) + mul(D[:, 0:2, 2:4], ub)    # applied at a = -internal
-    pb = mul(D[:, 2:4, 0:2], ua) + mul(D[:, 2:4, 2:4], ub)    # applied at b = +internal
+def _member_end_forces(el, lap, ua, ub, kind):
+    """Internal forces at both ends of a member from its end displacements."""
+    D = el.kind_stiffness(lap, kind)
+    d = kind.d
+    pa = mul(D[:, :d, :d], ua) + mul(D[:, :d, d:], ub)    # applied at a = -internal
+    pb = mul(D[:, d:, :d], ua) + mul(D[:, d:, d:], ub)    # applied at b = +internal
     return -pa, pb
 
 
-def _transfer_forces(el, lap, u_before, f_after_load):
+def _transfer_forces(el, lap, u_before, f_after_load, kind):
     """Forces after a point element / rigid body / hinge from the state before it."""
-    T = el.transfer(lap)
-    # state order [w, psi, M, V]; f = [V, M]
-    z = np.concatenate([u_before, f_after_load[:, 1:2], f_after_load[:, 0:1]], axis=1)
-    zb = mul(T, z)
-    return np.concatenate([zb[:, 3:4], zb[:, 2:3]], axis=1)
+    T = el.transfer(lap, kind)
+    zb = mul(T, kind.state_vector(u_before, f_after_load))
+    return kind.split_state(zb)[1]
 
 
 def _station_forces(chain, lap, u, loads, nrhs):
     """Internal [V, M] at every station (left side of each junction; inside at station 0)."""
     from flexdyn.model.elements import Member, Pin, Support
 
+    kind = kind_of(chain)
     n = chain.n_elements
     ns = lap.n
-    zero = np.zeros((ns, 2, nrhs), dtype=u[0].dtype)
+    zero = np.zeros((ns, kind.d, nrhs), dtype=u[0].dtype)
     load = {k: (loads[k] if loads and k in loads else zero) for k in range(n + 1)}
     f = [None] * (n + 1)        # left side of junction k
     for k, el in enumerate(chain.elements, start=1):
         if isinstance(el, Member):
-            fa, fb = _member_end_forces(el, lap, u[k - 1], u[k])
+            fa, fb = _member_end_forces(el, lap, u[k - 1], u[k], kind)
             f[k] = fb
             if f[k - 1] is None:
                 f[k - 1] = fa + load[k - 1]
@@ -333,16 +339,16 @@ def _station_forces(chain, lap, u, loads, nrhs):
                 continue
             if f[k] is None and f[k - 1] is not None:
                 after = f[k - 1] - load[k - 1]
-                f[k] = after if isinstance(el, Pin) else _transfer_forces(el, lap, u[k - 1], after)
+                f[k] = after if isinstance(el, Pin) else _transfer_forces(el, lap, u[k - 1],
+                                                                         after, kind)
                 changed = True
             elif f[k - 1] is None and f[k] is not None:
                 if isinstance(el, Pin):
                     f[k - 1] = f[k] + load[k - 1]
                 else:
-                    Tinv = np.linalg.inv(el.transfer(lap))
-                    z = np.concatenate([u[k], f[k][:, 1:2], f[k][:, 0:1]], axis=1)
-                    za = mul(Tinv, z)
-                    f[k - 1] = np.concatenate([za[:, 3:4], za[:, 2:3]], axis=1) + load[k - 1]
+                    T = el.transfer(lap, kind)
+                    za = mul(np.linalg.inv(T), kind.state_vector(u[k], f[k]))
+                    f[k - 1] = kind.split_state(za)[1] + load[k - 1]
                 changed = True
         if f[n] is None and chain.right == "free" and not changed:
             f[n] = load[n].copy()      # right free end: internal force equals the load
@@ -350,12 +356,13 @@ def _station_forces(chain, lap, u, loads, nrhs):
         if f[0] is None and chain.left == "free" and not changed:
             f[0] = load[0].copy()
             changed = True
-    nan = np.full((ns, 2, nrhs), np.nan, dtype=u[0].dtype)
+    nan = np.full((ns, kind.d, nrhs), np.nan, dtype=u[0].dtype)
     out = [x if x is not None else nan for x in f]
-    # components fixed by the boundary conditions are exact: use them
-    known = {"free": (0, 1), "pinned": (1,), "sliding": (0,), "clamped": ()}
+    # components fixed by the boundary conditions are exact: use them (a force is known
+    # wherever its displacement is free)
     for station, side in ((0, chain.left), (n, chain.right)):
-        for comp in known[side]:
+        fixed = kind.boundaries[side]
+        for comp in (c for c in range(kind.d) if c not in fixed):
             out[station] = out[station].copy()
             out[station][:, comp] = load[station][:, comp] if station == n else 0.0
     out[0] = out[0] - load[0]            # station 0 reports the inside state
@@ -388,7 +395,7 @@ def solve(chain, lap: Laplace, *, loads: dict | None, nrhs: int, modes: int = 0)
     split, m, smap = meeting_split(chain)
     n_split = split.n_elements
     sloads = {int(smap[k]): v for k, v in loads.items()} if loads else None
-    mloads = _mirror_loads(sloads, n_split)
+    mloads = _mirror_loads(sloads, n_split, chain)
     nr = modes if modes else nrhs
     left = sweep_to(split, lap, stop=m, loads=sloads, nrhs=nrhs if not modes else 0, ops=True)
     right = sweep_to(split.mirrored(), lap, stop=n_split - m, loads=mloads,
@@ -423,7 +430,7 @@ def solve(chain, lap: Laplace, *, loads: dict | None, nrhs: int, modes: int = 0)
     for k, val in uL.items():
         u_split[k] = val
     for k, val in uR.items():
-        u_split[n_split - k] = cmul(Q_MIRROR, val)
+        u_split[n_split - k] = cmul(kind_of(chain).mirror, val)
     f_split = _station_forces(split, lap, u_split, None if modes else sloads, nr)
     u = [u_split[int(smap[k])] for k in range(chain.n_stations)]
     f = [f_split[int(smap[k])] for k in range(chain.n_stations)]

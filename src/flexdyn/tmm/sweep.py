@@ -31,29 +31,19 @@ from __future__ import annotations
 
 import numpy as np
 
+from flexdyn.tmm.kinds import kind_of
 from flexdyn.tmm.laplace import Laplace
 from flexdyn.tmm.small import cmul, det2, inv2, logabs_det, mul, neg_count_sym, neg_count_sym2, \
     tr, zeros
 
-__all__ = ["SweepState", "boundary_map", "BOUNDARY_CONSTRAINTS", "Q_MIRROR"]
+__all__ = ["SweepState", "boundary_map"]
 
-# Rows c with c . u = 0 imposed by each boundary condition on u = [w, psi].
-BOUNDARY_CONSTRAINTS = {
-    "free": (),
-    "clamped": ((1.0, 0.0), (0.0, 1.0)),
-    "pinned": ((1.0, 0.0),),
-    "sliding": ((0.0, 1.0),),
-}
-
-# Mirror x -> -x: u' = Q u, generalized forces f' = Q f.
-Q_MIRROR = np.diag([1.0, -1.0])
-
-
-def boundary_map(kind: str) -> np.ndarray:
-    """``G`` (2 x nq, orthonormal columns) spanning the displacements a boundary allows."""
-    rows = BOUNDARY_CONSTRAINTS[kind]
+def boundary_map(boundary: str, kind="planar_bending") -> np.ndarray:
+    """``G`` (d x nq, orthonormal columns) spanning the displacements a boundary allows."""
+    K = kind_of(kind)
+    rows = K.boundary_rows(boundary)
     if not rows:
-        return np.eye(2)
+        return np.eye(K.d)
     c = np.array(rows, dtype=float)
     _, sv, vt = np.linalg.svd(c)
     rank = int(np.sum(sv > 1e-12))
@@ -99,12 +89,14 @@ class SweepState:
     """
 
     def __init__(self, lap: Laplace, boundary: str, *, count: bool = False, nrhs: int = 0,
-                 record: bool = False):
+                 record: bool = False, kind="planar_bending"):
         if count and not lap.real:
             raise ValueError("the Wittrick-Williams count needs the undamped real path")
         self.lap = lap
         self.dtype = lap.dtype
-        self.G = boundary_map(boundary)
+        self.kind = kind_of(kind)
+        self.d = self.kind.d
+        self.G = boundary_map(boundary, self.kind)
         nq = self.G.shape[1]
         n = lap.n
         self.K = zeros((n, nq, nq), self.dtype)
@@ -225,13 +217,15 @@ class SweepState:
             self.add_point(P)
         self.G = np.asarray(R, dtype=float) @ self.G
 
-    def release(self, k):
-        """New slope coordinate on the right, spring ``k`` (n,) or 0 to the old slope."""
+    def release(self, k, dof=None):
+        """New rotation coordinate on the right (DOF ``dof``, default the kind's slope),
+        spring ``k`` (n,) or 0 to the old one."""
+        dof = self.kind.release if dof is None else dof
         nq = self.nq
         n = self.K.shape[0]
         K = zeros((n, nq + 1, nq + 1), np.result_type(self.K, np.asarray(k)))
         K[:, :nq, :nq] = self.K
-        g = np.concatenate([-self.G[1], [1.0]])
+        g = np.concatenate([-self.G[dof], [1.0]])
         k = np.broadcast_to(np.asarray(k), (n,))
         gg = np.outer(g, g)
         for i in range(nq + 1):
@@ -243,9 +237,10 @@ class SweepState:
             r = zeros((n, nq + 1, self.r.shape[2]), self.r.dtype)
             r[:, :nq] = self.r
             self.r = r
-        G = np.zeros((2, nq + 1))
-        G[0, :nq] = self.G[0]
-        G[1, nq] = 1.0
+        G = np.zeros((self.d, nq + 1))
+        G[:, :nq] = self.G
+        G[dof, :nq] = 0.0
+        G[dof, nq] = 1.0
         self.G = G
         if self.ops is not None:
             self.ops.append(("X", nq))
@@ -259,11 +254,17 @@ class SweepState:
         internal clamped modes are not all poles of ``D_ab`` give their own.
         """
         G = self.G
-        Daa, Dab = D[:, 0:2, 0:2], D[:, 0:2, 2:4]
-        Dbb = D[:, 2:4, 2:4]
+        d = self.d
+        Daa, Dab = D[:, :d, :d], D[:, :d, d:]
+        Dbb = D[:, d:, d:]
         self.add_count(J0)
         if not self.lap.real:
-            dab = det2(Dab) if pole_det is None else pole_det
+            if pole_det is not None:
+                dab = pole_det
+            elif d == 2:
+                dab = det2(Dab)
+            else:
+                dab = np.linalg.det(Dab)
             adab = np.abs(dab)
             with np.errstate(divide="ignore", invalid="ignore"):
                 self.pole_logdet = self.pole_logdet + np.log(adab)
@@ -274,10 +275,9 @@ class SweepState:
                 self.ops.append(("X", 0))
             self.K = Dbb
             if self.r is not None:
-                self.r = zeros((D.shape[0], 2, self.r.shape[2]), self.r.dtype)
+                self.r = zeros((D.shape[0], d, self.r.shape[2]), self.r.dtype)
         else:
-            if G.shape == (2, 2) and G[0, 0] == 1 and G[1, 1] == 1 and G[0, 1] == 0 \
-                    and G[1, 0] == 0:
+            if G.shape == (d, d) and np.array_equal(G, np.eye(d)):
                 P, C = self.K + Daa, Dab
             else:
                 P = self.K + cmul(G.T, Daa, G)
@@ -289,7 +289,7 @@ class SweepState:
             self.K = Dbb - mul(X, C)
             if self.r is not None:
                 self.r = -mul(X, self.r)
-        self.G = np.eye(2)
+        self.G = np.eye(d)
 
     def back_substitute(self, q):
         """Given the coordinates ``q`` (n, nq, nrhs) at the current station, recover the
@@ -315,7 +315,7 @@ class SweepState:
 
     def finish(self, boundary: str):
         """Apply the right boundary and eliminate what remains (count, logdet final)."""
-        for c in BOUNDARY_CONSTRAINTS[boundary]:
+        for c in self.kind.boundary_rows(boundary):
             self.constrain(c)
         if self.nq:
             self._pivot(self.K)
