@@ -34,7 +34,7 @@ from flexdyn.feedforward.reference import RestToRest
 from flexdyn.feedforward.statespace import StateSpace
 from flexdyn.feedforward.zeros import invariant_zeros
 
-__all__ = ["stable_inversion_continuous", "inverse_partial_fractions"]
+__all__ = ["stable_inversion_continuous", "inverse_partial_fractions", "choose_epsilon_continuous"]
 
 
 def inverse_partial_fractions(*, ss: StateSpace, zeros=None, axis_tol: float = 1e-9):
@@ -147,3 +147,30 @@ def stable_inversion_continuous(*, ss: StateSpace, reference: RestToRest, dt: fl
             xs = np.concatenate([x[::m], [x_end]])
         total = total + (rj * (np.diff(xs) - yi) / zj).real
     return total / dt
+
+
+def choose_epsilon_continuous(*, ss: StateSpace, axis_tol: float = 1e-9,
+                              growth: float = 4.0) -> float:
+    """Smallest ``|eps|`` such that ``G + eps`` (output ``y + eps u``, the continuous
+    analogue of eq. 27) has no zero within ``axis_tol`` of the imaginary axis and no
+    zero larger than ``growth`` times the largest zero of ``G``.
+
+    Candidates ``+/- g 1.05^j`` around ``g = |D|`` (or ``1e-6 |G(j w)|`` for ``D = 0``).
+    Returns 0 when no zero is on the axis.
+    """
+    z = invariant_zeros(ss)
+    if z.size == 0 or not np.any(np.abs(z.real) <= axis_tol * np.abs(z)):
+        return 0.0
+    zmax = float(np.max(np.abs(z)))
+    g = abs(ss.feedthrough)
+    if g == 0.0:
+        g = 1e-6 * float(np.abs(ss.evaluate(np.array([1j * zmax])))[0])
+    for mag in g * 1.05 ** np.arange(-200, 200):
+        for sign in (1.0, -1.0):
+            eps = sign * mag
+            zz = invariant_zeros(ss.with_feedthrough(ss.feedthrough + eps))
+            if zz.size == z.size and np.all(np.abs(zz.real) > 1e-6 * np.abs(zz)) \
+                    and np.max(np.abs(zz)) <= growth * zmax:
+                return float(eps)
+    raise InfeasibleError("no output perturbation moves the zeros off the imaginary axis",
+                          status="zero-on-imaginary-axis")

@@ -78,19 +78,36 @@ class ModalPlant:
         return np.sum(self.c * self.b / den, axis=-1)
 
     def discretize(self, *, dt: float) -> "DiscreteModalPlant":
-        """Exact zero-order-hold discretization of every mode."""
+        """Exact zero-order-hold discretization of every mode (closed form).
+
+        With ``sigma = zeta w``, ``w_d = w sqrt(1 - zeta^2)``:
+        ``Phi = e^{-sigma T} [[c + sigma/w_d s, s/w_d], [-w^2/w_d s, c - sigma/w_d s]]``,
+        ``Gamma = b [(1 - Phi_11)/w^2, s e^{-sigma T}/w_d]`` (``c, s`` of ``w_d T``);
+        rigid: ``[[1, T], [0, 1]]``, ``b [T^2/2, T]``.
+        """
         if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
             raise InputError(f"must be a positive number (got {dt!r})", item="plant",
                              field="dt")
-        n = self.omega.size
-        Ac = np.zeros((n, 3, 3))
-        Ac[:, 0, 1] = 1.0
-        Ac[:, 1, 0] = -self.omega**2
-        Ac[:, 1, 1] = -2.0 * self.zeta * self.omega
-        Ac[:, 1, 2] = 1.0
-        E = sla.expm(Ac * dt)
-        Phi = E[:, :2, :2].copy()
-        Gam = E[:, :2, 2] * self.b[:, None]
+        w, z = self.omega, self.zeta
+        n = w.size
+        Phi = np.zeros((n, 2, 2))
+        Gam = np.zeros((n, 2))
+        rigid = w == 0
+        Phi[rigid] = [[1.0, dt], [0.0, 1.0]]
+        Gam[rigid] = [0.5 * dt * dt, dt]
+        f = ~rigid
+        wf, zf = w[f], z[f]
+        sig = zf * wf
+        wd = wf * np.sqrt(1.0 - zf**2)
+        ex = np.exp(-sig * dt)
+        c, sn = np.cos(wd * dt), np.sin(wd * dt)
+        Phi[f, 0, 0] = ex * (c + sig / wd * sn)
+        Phi[f, 0, 1] = ex * sn / wd
+        Phi[f, 1, 0] = -ex * wf**2 / wd * sn
+        Phi[f, 1, 1] = ex * (c - sig / wd * sn)
+        Gam[f, 0] = (1.0 - ex * (c + sig / wd * sn)) / wf**2
+        Gam[f, 1] = ex * sn / wd
+        Gam *= self.b[:, None]
         return DiscreteModalPlant(Phi=Phi, Gamma=Gam, c=self.c.copy(), dt=float(dt))
 
 
