@@ -22,7 +22,12 @@ import numpy.polynomial.polynomial as P
 
 from flexdyn.errors import IllConditionedError, InputError
 
-__all__ = ["sylvester_matrix", "solve_diophantine", "DiophantineSolution"]
+__all__ = ["sylvester_matrix", "solve_diophantine", "solve_truncation", "DiophantineSolution"]
+
+#: Largest accepted 1-norm condition number of a Sylvester matrix (``1e-3 / eps``):
+#: beyond it the pair is treated as not coprime. Clustered roots near ``z = 1`` give
+#: ``1e8..1e12`` here and still solve to rounding-level residuals.
+MAX_CONDITION = 1e-3 / np.finfo(float).eps
 
 
 def _poly(p, name):
@@ -130,9 +135,52 @@ def solve_diophantine(*, a, b, c, deg_x: int, deg_y: int, tol: float | None = No
     residual = float(np.max(np.abs(res_poly)) / scale) if scale > 0 else 0.0
     limit = tol if tol is not None else 1e3 * np.finfo(float).eps * n
     cond = float(np.linalg.cond(S, 1))
+    if not np.isfinite(cond) or cond > MAX_CONDITION:
+        raise IllConditionedError(
+            f"Sylvester matrix condition number {cond:.1e} exceeds {MAX_CONDITION:.1e}: the "
+            "polynomials have (nearly) a common root", advice="remove common zeros/poles")
     if not np.isfinite(residual) or residual > limit:
         raise IllConditionedError(
             f"Diophantine residual {residual:.2e} exceeds {limit:.1e} (condition {cond:.1e})",
             advice="the polynomials are nearly non-coprime (a zero close to another zero "
                    "or pole); perturb or reduce the model")
     return DiophantineSolution(x=x, y=y, residual=residual, condition=cond)
+
+
+def solve_truncation(*, a, c, k: int, tol: float | None = None) -> DiophantineSolution:
+    """Solve ``x a + y z^k = c`` (``deg x <= k - 1``, ``deg y <= deg a - 1``, ``a(0) != 0``).
+
+    This is the second equation of (26). Its Sylvester matrix is block lower
+    triangular, ``[[T, 0], [X, I]]`` with ``T`` the ``k x k`` banded Toeplitz matrix of
+    ``a``: forward substitution gives ``x`` (the first ``k`` terms of the power series
+    of ``c/a``), then ``y = c_tail - X x``. Cost ``O(k deg a)`` instead of ``O(k^3)``, so
+    long pre-actions are affordable; the residual of the identity is checked as in
+    :func:`solve_diophantine`.
+    """
+    from flexdyn.feedforward.filtering import series_coefficients
+
+    a, c = _poly(a, "a"), _poly(c, "c")
+    na = a.size - 1
+    if k < 1 or na < 1:
+        raise InputError(f"need k >= 1 and deg a >= 1 (got {k}, {na})", field="k")
+    if c.size > na:
+        c = np.trim_zeros(c, "b")
+        if c.size > na:
+            raise InputError(f"deg c = {c.size - 1} must be below deg a = {na}", field="c")
+    if a[0] == 0.0:
+        raise IllConditionedError("a(0) = 0: z is a common factor of a and z^k")
+    x = series_coefficients(c, a, k)
+    ax = P.polymul(a, x)
+    full = np.zeros(k + na)
+    full[: c.size] = c
+    y = (full - np.concatenate([ax, np.zeros(k + na - ax.size)]))[k:]
+    zk = np.zeros(k + 1)
+    zk[k] = 1.0
+    res_poly = P.polysub(P.polyadd(ax, P.polymul(zk, y)), c)
+    scale = np.max(np.abs(a)) * np.max(np.abs(x)) + np.max(np.abs(y)) + np.max(np.abs(c))
+    residual = float(np.max(np.abs(res_poly)) / scale) if scale > 0 else 0.0
+    limit = tol if tol is not None else 1e3 * np.finfo(float).eps * (na + 2)
+    if not np.isfinite(residual) or residual > limit:
+        raise IllConditionedError(f"truncation residual {residual:.2e} exceeds {limit:.1e}",
+                                  advice="an unstable zero too close to the unit circle")
+    return DiophantineSolution(x=x, y=y, residual=residual, condition=float("nan"))

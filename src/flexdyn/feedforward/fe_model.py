@@ -231,8 +231,12 @@ def timoshenko_fe(*, link: RotatingLink, n_elements: int = 100) -> FEModel:
         raise InputError("no rigid mode found (check boundary conditions)", item="fe")
     omega = np.sqrt(np.clip(lam, 0.0, None))
     omega[0] = 0.0
-    # sign convention: rigid mode with positive tip deflection
-    if V[tip, 0] < 0:
-        V[:, 0] = -V[:, 0]
+    # the rigid mode exactly (w = z, psi = 1 at every node, M-normalized): the computed
+    # null vector carries an error ~ eps ||K|| / omega_1^2
+    z_nodes = np.linspace(0.0, link.length, nn)
+    rigid = np.empty(ndof)
+    rigid[0::2], rigid[1::2] = z_nodes, 1.0
+    rigid = rigid[keep]
+    V[:, 0] = rigid / np.sqrt(rigid @ M @ rigid)
     return FEModel(link=link, n_elements=ne, K=K, M=M, force=force, tip=tip, omega=omega,
                    modes=V)

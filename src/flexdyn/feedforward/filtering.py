@@ -28,11 +28,11 @@ def advance(poly, x) -> np.ndarray:
     c = np.asarray(poly, dtype=float)
     n = len(x)
     xe = _extend(x, c.size)
-    out = np.zeros(n)
-    for i, ci in enumerate(c):
-        if ci:
-            out += ci * xe[i:i + n]
-    return out
+    if c.size * n > 5_000_000:
+        from scipy.signal import fftconvolve
+
+        return fftconvolve(xe, c[::-1], mode="valid")[:n]
+    return np.correlate(xe, c, mode="valid")[:n]
 
 
 def differences(x, order: int) -> np.ndarray:

@@ -47,13 +47,21 @@ import numpy as np
 import numpy.polynomial.polynomial as P
 
 from flexdyn.errors import InfeasibleError, InputError
-from flexdyn.feedforward.diophantine import DiophantineSolution, solve_diophantine
+from flexdyn.feedforward.diophantine import DiophantineSolution, solve_diophantine, \
+    solve_truncation
 from flexdyn.feedforward.discretize import DiscreteModel, real_poly_from_roots
 from flexdyn.feedforward.filtering import advance, apply_rational, differences, \
     series_coefficients
 from flexdyn.feedforward.zeros import ZeroSplit, split_zeros
 
-__all__ = ["SteeringDesign", "design_steering", "choose_epsilon", "pre_action_length"]
+__all__ = ["SteeringDesign", "design_steering", "choose_epsilon", "pre_action_length",
+           "MAX_PRE_ACTION"]
+
+#: Longest pre-action (samples) accepted.
+MAX_PRE_ACTION = 1_000_000
+#: Up to this size the second equation of (26) is solved with the dense Sylvester
+#: matrix; above it by the equivalent block-triangular substitution.
+DENSE_LIMIT = 1500
 
 
 def pre_action_length(*, min_unstable_modulus: float, accuracy: float) -> int:
@@ -160,8 +168,15 @@ class SteeringDesign:
 
     @property
     def pre_action_samples(self) -> int:
-        """Samples of input before the reference starts: ``k_pre - 1 + d``."""
-        return max(self.k_pre - 1, 0) + self.delay if self.Nu.size > 1 else self.delay
+        """Samples of preview: ``u[k]`` uses ``y*`` up to ``k + pre_action_samples``.
+
+        ``max(k_pre - 1 + k, d)`` with ``k`` the integrators (differences ``(z - 1)^k``)
+        and ``d`` the relative degree; the input starts at most this many samples before
+        the first sample at which the reference leaves rest.
+        """
+        if self.Nu.size <= 1:
+            return self.delay
+        return max(self.k_pre - 1 + self.integrators, self.delay)
 
     @property
     def truncation_level(self) -> float:
@@ -268,9 +283,18 @@ def design_steering(*, model: DiscreteModel, accuracy: float | None = 1e-6,
                 raise InputError(f"must be a positive integer (got {k_pre!r})",
                                  item="steering", field="k_pre")
             k = int(k_pre)
-        zk = np.zeros(k + 1)
-        zk[k] = 1.0
-        s2 = solve_diophantine(a=Nu, b=zk, c=B, deg_x=k - 1, deg_y=nu - 1)
+        if k > MAX_PRE_ACTION:
+            raise InfeasibleError(
+                f"k_pre = {k} samples ({k * hat.dt:.4g} s) for |z_u|min = "
+                f"{split.min_unstable_modulus:.8g}: an unstable zero too close to the unit "
+                "circle", status="pre-action-too-long",
+                advice="lower the accuracy, change the sampling time or the model form")
+        if k + nu <= DENSE_LIMIT:
+            zk = np.zeros(k + 1)
+            zk[k] = 1.0
+            s2 = solve_diophantine(a=Nu, b=zk, c=B, deg_x=k - 1, deg_y=nu - 1)
+        else:
+            s2 = solve_truncation(a=Nu, c=B, k=k)
         Pp, B0 = s2.x, s2.y
         residuals.append(s2.residual)
     return SteeringDesign(model=hat, nominal=model, epsilon=float(epsilon), split=split,

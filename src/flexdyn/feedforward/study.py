@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from flexdyn.errors import InputError
+from flexdyn.errors import InfeasibleError, InputError
 from flexdyn.feedforward.convergence import ConvergenceTable, frf_convergence
 from flexdyn.feedforward.dcp import choose_epsilon_continuous, stable_inversion_continuous
 from flexdyn.feedforward.discretize import DiscreteModel, matched, zoh
@@ -45,6 +45,8 @@ from flexdyn.feedforward.zeros import split_zeros
 
 __all__ = ["METHODS", "StudySettings", "FeedforwardStudy", "run_study"]
 
+#: Longest pre-action window (samples) that is simulated.
+MAX_PRE_SAMPLES = 20_000
 METHODS = ("steering", "steering_zoh", "stable_inversion", "dcp", "zpetc", "feedback")
 DISCRETIZATIONS = ("matched", "zoh")
 
@@ -332,6 +334,12 @@ def run_study(*, settings: StudySettings, source: str | None = None) -> Feedforw
     if "zpetc" in s.methods:
         pre.append(zpetc_preview(model=nominal, circle_tol=s.circle_tol))
     k_start = -(max(pre) + 20)
+    if -k_start > MAX_PRE_SAMPLES:
+        raise InfeasibleError(
+            f"the inverses need {-k_start} samples ({-k_start * dt:.4g} s) of pre-action "
+            f"(|z_u|min close to 1); more than the {MAX_PRE_SAMPLES} simulated",
+            status="pre-action-too-long",
+            advice="use another model form or sampling time, or fewer methods")
     k_stop = int(math.ceil((s.reference.duration + s.settle) / dt)) + 1
     k = np.arange(k_start, k_stop)
     y_star = s.reference.evaluate(k * dt)
