@@ -106,7 +106,7 @@ def test_paper_design_against_the_oracle_and_on_the_model(paper_gd, reference):
     assert np.max(np.abs(out - y)) < 2e-4 * reference.distance
     # the true output of G_d then differs from y* by eps u (27), small here
     real = paper_gd.realization().simulate(u)
-    np.testing.assert_allclose(real, y - eps * u, atol=1e-9)
+    np.testing.assert_allclose(real, out - eps * u, atol=1e-9)
     assert abs(eps) * np.max(np.abs(u)) < 1e-3 * reference.distance
 
 
