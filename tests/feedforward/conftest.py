@@ -45,7 +45,7 @@ def paper_gd(modal):
 
 @pytest.fixture(scope="session")
 def reference(link):
-    return macchelli_reference(reading="printed")
+    return macchelli_reference()
 
 
 @pytest.fixture(scope="session")

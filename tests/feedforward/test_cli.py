@@ -49,6 +49,13 @@ def test_small_run_writes_everything_and_json(tmp_path):
     assert fb["rms_error"] > 10 * ff["rms_error"]
 
 
+def run_inprocess(capsys, *args):
+    from flexdyn.cli import main
+
+    code = main(["feedforward", *map(str, args)])
+    return code, capsys.readouterr()
+
+
 @pytest.mark.parametrize("edit, exit_code, expect", [
     (("plant: {n_elements: 20}", "plant: {n_elements: 20, dampng_ratio: 0.01}"), 2,
      "plant: field 'dampng_ratio': unknown field; did you mean 'damping_ratio'?"),
@@ -58,25 +65,32 @@ def test_small_run_writes_everything_and_json(tmp_path):
     (("methods: [steering, feedback]", "methods: [steering, magic]"), 2, "methods"),
     (("epsilon: auto", "epsilon: 0.0"), 3, "zero-on-unit-circle"),
 ])
-def test_errors_are_one_line_and_write_nothing(tmp_path, edit, exit_code, expect):
+def test_errors_are_one_line_and_write_nothing(tmp_path, capsys, edit, exit_code, expect):
     cfg = tmp_path / "bad.yaml"
     cfg.write_text(SMALL.replace(*edit))
     out = tmp_path / "out"
-    r = run(cfg, "--out", out)
-    assert r.returncode == exit_code, r.stderr
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in r.stderr
-    assert expect in lines[0]
+    code, cap = run_inprocess(capsys, cfg, "--out", out)
+    assert code == exit_code, cap.err
+    lines = cap.err.strip().splitlines()
+    assert len(lines) == 1 and expect in lines[0]
     if exit_code == 2:
         assert str(cfg) in lines[0]
-    assert not out.exists()
+    assert not out.exists() and cap.out == ""
 
 
-def test_not_a_mapping(tmp_path):
+def test_error_from_the_shell_has_no_traceback(tmp_path):
+    cfg = tmp_path / "bad.yaml"
+    cfg.write_text(SMALL.replace("epsilon: auto", "epsilon: 0.0"))
+    r = run(cfg, "--out", tmp_path / "out")
+    assert r.returncode == 3 and "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_not_a_mapping(tmp_path, capsys):
     cfg = tmp_path / "list.yaml"
     cfg.write_text("- 1\n- 2\n")
-    r = run(cfg, "--out", tmp_path / "o")
-    assert r.returncode == 2 and "must be a mapping" in r.stderr
+    code, cap = run_inprocess(capsys, cfg, "--out", tmp_path / "o")
+    assert code == 2 and "must be a mapping" in cap.err
 
 
 def test_bundled_example_is_valid():

@@ -69,3 +69,13 @@ def test_figures(paper_study):
 
     for f in figs.values():
         pyplot().close(f)
+
+
+def test_steel_reading_with_the_papers_sampling_cannot_use_eq27():
+    """Steel moduli, Ts = 5 ms: the imaginary zero pair of (25) aliases to +/-0.029 rad
+    next to z = 1 and eq. (27) cannot move it off the circle -- the paper's recipe only
+    works for the printed moduli."""
+    with pytest.raises(InfeasibleError) as info:
+        run_study(settings=macchelli_settings(reading="steel", methods=("steering",),
+                                              convergence_modes=()))
+    assert "unit-circle zeros" in str(info.value) and "0.02879" in str(info.value)

@@ -32,19 +32,20 @@ def macchelli_link(*, reading: str = "printed") -> RotatingLink:
                                      name=f"macchelli-{reading}")
 
 
-def macchelli_reference(*, reading: str = "printed") -> RestToRest:
+def macchelli_reference(*, time_scale: float = 1.0) -> RestToRest:
     """Our documented reference (the paper gives none): a C^3 (degree 7) rest-to-rest
-    tip motion of 0.5 m (about 29 degrees) in 1.5 s; time-scaled by ``1/sqrt(1000)``
-    for the steel reading, so that both readings see the same dimensionless motion."""
-    scale = 1.0 if reading == "printed" else 1000 ** -0.5
-    return RestToRest(distance=0.5, duration=1.5 * scale, kind="polynomial", smoothness=3)
+    tip motion of 0.5 m (about 29 degrees) in ``1.5 time_scale`` s. With
+    ``time_scale = 1/sqrt(1000)`` the steel link sees the same dimensionless motion as
+    the printed one in 1.5 s."""
+    return RestToRest(distance=0.5, duration=1.5 * time_scale, kind="polynomial", smoothness=3)
 
 
 def macchelli_settings(*, reading: str = "printed", **overrides):
-    """:class:`flexdyn.feedforward.study.StudySettings` of the paper's case."""
+    """:class:`flexdyn.feedforward.study.StudySettings` of the paper's case (0.5 m in 1.5 s,
+    Ts = 0.005 s, kp = 0.55, kd = 0.001, N_m = 4); keyword overrides replace fields."""
     from flexdyn.feedforward.study import StudySettings
 
-    kw = dict(link=macchelli_link(reading=reading),
-              reference=macchelli_reference(reading=reading), name=f"macchelli-{reading}")
+    kw = dict(link=macchelli_link(reading=reading), reference=macchelli_reference(),
+              name=f"macchelli-{reading}")
     kw.update(overrides)
     return StudySettings(**kw)

@@ -34,11 +34,12 @@ def _metrics_csv(study) -> str:
 
 def _feedforward(args):
     from flexdyn.feedforward.config import load_config, settings_from_config
-    from flexdyn.feedforward.study import run_study
-    from flexdyn.io.output import OutputDir
 
     cfg = load_config(args.config)
     settings = settings_from_config(cfg, source=args.config)
+    from flexdyn.feedforward.study import run_study
+    from flexdyn.io.output import OutputDir
+
     with OutputDir(args.out) as out:
         study = run_study(settings=settings, source=args.config)
         report = study.table()

@@ -106,9 +106,12 @@ def choose_epsilon(*, model: DiscreteModel, tol: float = 1e-6, margin: float | N
             zhat = model.perturbed(eps).zeros
             if zhat.size and np.min(np.abs(np.log(np.abs(zhat)))) >= margin:
                 return float(eps)
-    raise InfeasibleError("no output perturbation eps (27) up to "
-                          f"{max_ratio:g} x max|G_d| moves the unit-circle zeros off the circle",
-                          advice="use ZPETC, or a model without zeros on the unit circle")
+    where = ", ".join(f"{abs(z):.6g} at {np.angle(z):+.4g} rad" for z in split.on_circle[:4])
+    raise InfeasibleError(
+        f"no output perturbation |eps| (27) up to {max_ratio:g} x {g:.3g} moves the "
+        f"unit-circle zeros ({where}) at least {margin:.3g} off the circle: on an undamped "
+        "model they slide along it until two of them meet",
+        advice="use ZPETC, the static-correction form, or another sampling time")
 
 
 @dataclass(frozen=True, eq=False)

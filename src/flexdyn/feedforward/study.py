@@ -271,6 +271,11 @@ class FeedforwardStudy:
         return F.study_figures(self)
 
 
+def _ceil(x: float) -> int:
+    """Ceiling insensitive to rounding (so that time-scaled problems get the same grid)."""
+    return int(math.ceil(round(x, 9)))
+
+
 def _dt_check(dt):
     if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
         raise InputError(f"must be a positive number (got {dt!r})", item="design",
@@ -321,7 +326,7 @@ def run_study(*, settings: StudySettings, source: str | None = None) -> Feedforw
         pre.append(design.pre_action_samples)
         m_u = design.split.min_unstable_modulus
         if np.isfinite(m_u):
-            pre.append(int(math.ceil(math.log(1e12) / math.log(m_u))) + design.delay)
+            pre.append(_ceil(math.log(1e12) / math.log(m_u)) + design.delay)
     if design_zoh is not None:
         pre.append(design_zoh.pre_action_samples)
     if "dcp" in s.methods:
@@ -330,7 +335,7 @@ def run_study(*, settings: StudySettings, source: str | None = None) -> Feedforw
         zd = invariant_zeros(ss_dcp)
         rhp = zd[zd.real > 0].real
         if rhp.size:
-            pre.append(int(math.ceil(math.log(1e12) / (rhp.min() * dt))))
+            pre.append(_ceil(math.log(1e12) / (rhp.min() * dt)))
     if "zpetc" in s.methods:
         pre.append(zpetc_preview(model=nominal, circle_tol=s.circle_tol))
     k_start = -(max(pre) + 20)
@@ -340,7 +345,7 @@ def run_study(*, settings: StudySettings, source: str | None = None) -> Feedforw
             f"(|z_u|min close to 1); more than the {MAX_PRE_SAMPLES} simulated",
             status="pre-action-too-long",
             advice="use another model form or sampling time, or fewer methods")
-    k_stop = int(math.ceil((s.reference.duration + s.settle) / dt)) + 1
+    k_stop = _ceil((s.reference.duration + s.settle) / dt) + 1
     k = np.arange(k_start, k_stop)
     y_star = s.reference.evaluate(k * dt)
     fe = timoshenko_fe(link=s.link, n_elements=s.n_elements)
