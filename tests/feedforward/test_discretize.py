@@ -89,7 +89,7 @@ def test_infinite_zero_options():
 
 
 def test_zpk_realization_continuous():
-    r = zpk_realization([1.0, -2.0], [-1.0, -3.0, -4.0], 2.5, dt=None)
+    r = zpk_realization(zeros=[1.0, -2.0], poles=[-1.0, -3.0, -4.0], gain=2.5, dt=None)
     s = np.array([0.3j, 2.0 + 1j])
     expect = 2.5 * (s - 1) * (s + 2) / ((s + 1) * (s + 3) * (s + 4))
     np.testing.assert_allclose(r.evaluate(s), expect, rtol=1e-13)

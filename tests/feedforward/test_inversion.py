@@ -29,7 +29,7 @@ def test_zpetc_output_is_the_zero_phase_filtered_reference():
     out = m.realization().simulate(u)
     Nu = real_poly_from_roots([-1.3, np.exp(2.5j), np.exp(-2.5j)])
     filt = P.polymul(Nu, Nu[::-1]) / P.polyval(1.0, Nu) ** 2
-    expect = np.concatenate([np.zeros(3), advance(filt, y)])[: y.size]   # z^-nu delay
+    expect = np.concatenate([np.zeros(3), advance(y, poly=filt)])[: y.size]   # z^-nu delay
     np.testing.assert_allclose(out, expect, atol=1e-12)
     assert out[-1] == pytest.approx(1.0, abs=1e-12)                       # DC gain 1
 

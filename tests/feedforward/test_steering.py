@@ -127,4 +127,4 @@ def test_integrator_factor_keeps_the_rest_torque_zero(paper_gd, reference):
     naive = design_steering(model=replace(d.model, poles=p), k_pre=d.k_pre)
     assert naive.integrators == 0
     assert abs(naive.feedforward(y)[-1]) > 100 * abs(u[-1])
-    np.testing.assert_allclose(differences(y, 2)[-5:], 0.0, atol=0)
+    np.testing.assert_allclose(differences(y, order=2)[-5:], 0.0, atol=0)

@@ -9,14 +9,14 @@ from flexdyn.feedforward.zeros import invariant_zeros, split_zeros, unit_circle_
 
 
 def test_pencil_zeros_of_a_known_transfer_function():
-    r = zpk_realization([0.5 + 0.25j, 0.5 - 0.25j, 3.0], [0.9, -0.2, 0.1 + 0.3j, 0.1 - 0.3j],
-                        1.7, dt=0.1)
+    r = zpk_realization(zeros=[0.5 + 0.25j, 0.5 - 0.25j, 3.0],
+                        poles=[0.9, -0.2, 0.1 + 0.3j, 0.1 - 0.3j], gain=1.7, dt=0.1)
     z = invariant_zeros(r)
     want = np.array([0.5 - 0.25j, 0.5 + 0.25j, 3.0])
     assert z.size == 3
     assert np.abs(z[:, None] - want[None, :]).min(axis=1).max() < 1e-12
     # a biproper model: as many zeros as poles
-    rb = zpk_realization([2.0, 0.3], [0.5, -0.5], 0.8, dt=0.1)
+    rb = zpk_realization(zeros=[2.0, 0.3], poles=[0.5, -0.5], gain=0.8, dt=0.1)
     assert invariant_zeros(rb).size == 2
 
 

@@ -80,10 +80,11 @@ class FeedforwardConfig(_Strict):
     design: DesignSpec = DesignSpec()
     plant: PlantSpec = PlantSpec()
     feedback: FeedbackSpec = FeedbackSpec()
-    methods: Annotated[list[Method], Field(min_length=1)] = ["steering", "stable_inversion",
-                                                              "dcp", "zpetc", "feedback"]
+    methods: Annotated[list[Method], Field(min_length=1)] = Field(
+        default_factory=lambda: ["steering", "stable_inversion", "dcp", "zpetc", "feedback"])
     simulation: SimulationSpec = SimulationSpec()
-    convergence_modes: list[Annotated[int, Field(ge=1, le=256)]] = [1, 2, 4, 8, 16, 32]
+    convergence_modes: list[Annotated[int, Field(ge=1, le=256)]] = Field(
+        default_factory=lambda: [1, 2, 4, 8, 16, 32])
 
 
 _SECTIONS = {"link": LinkSpec, "reference": ReferenceSpec, "design": DesignSpec,

@@ -169,7 +169,7 @@ def solve_truncation(*, a, c, k: int, tol: float | None = None) -> DiophantineSo
             raise InputError(f"deg c = {c.size - 1} must be below deg a = {na}", field="c")
     if a[0] == 0.0:
         raise IllConditionedError("a(0) = 0: z is a common factor of a and z^k")
-    x = series_coefficients(c, a, k)
+    x = series_coefficients(num=c, den=a, count=k)
     ax = P.polymul(a, x)
     full = np.zeros(k + na)
     full[: c.size] = c

@@ -39,7 +39,7 @@ __all__ = ["DiscreteModel", "matched", "zoh", "zpk_realization", "INFINITE_ZEROS
 INFINITE_ZEROS = ("minus_one", "all", "none")
 
 
-def real_poly_from_roots(roots, gain: float = 1.0) -> np.ndarray:
+def real_poly_from_roots(roots, *, gain: float = 1.0) -> np.ndarray:
     """Ascending real coefficients of ``gain * prod (z - r)`` (roots closed under conjugation)."""
     roots = np.asarray(roots, dtype=complex)
     c = P.polyfromroots(roots) if roots.size else np.array([1.0 + 0j])
@@ -63,7 +63,7 @@ def _pair_up(roots):
     return upper, sorted(real)
 
 
-def zpk_realization(zeros, poles, gain: float, *, dt: float | None) -> StateSpace:
+def zpk_realization(*, zeros, poles, gain: float, dt: float | None) -> StateSpace:
     """Real state-space realization of ``gain * prod(x - z)/prod(x - p)`` (proper).
 
     A series connection of first- and second-order sections in controllable form;
@@ -197,7 +197,7 @@ class DiscreteModel:
 
     def numerator(self) -> np.ndarray:
         """``N(z)``, ascending coefficients."""
-        return real_poly_from_roots(self.zeros, self.gain)
+        return real_poly_from_roots(self.zeros, gain=self.gain)
 
     def denominator(self, *, without_integrators: bool = False) -> np.ndarray:
         """``D(z)`` (monic), ascending coefficients.
@@ -227,7 +227,7 @@ class DiscreteModel:
         """A real state-space realization (the exact one for ZOH, sections otherwise)."""
         if self._realization is not None:
             return self._realization
-        return zpk_realization(self.zeros, self.poles, self.gain, dt=self.dt)
+        return zpk_realization(zeros=self.zeros, poles=self.poles, gain=self.gain, dt=self.dt)
 
     def perturbed(self, epsilon: float) -> "DiscreteModel":
         """``G^_d = G_d + eps = (N + eps D)/D``: the perturbed output of eq. (27).

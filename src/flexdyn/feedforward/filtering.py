@@ -23,7 +23,7 @@ def _extend(x, extra):
     return np.concatenate([x, np.full(extra, x[-1])])
 
 
-def advance(poly, x) -> np.ndarray:
+def advance(x, *, poly) -> np.ndarray:
     """``poly(z) x``: ``sum_i c_i x[k + i]`` (non-causal FIR; end value held)."""
     c = np.asarray(poly, dtype=float)
     n = len(x)
@@ -35,7 +35,7 @@ def advance(poly, x) -> np.ndarray:
     return np.correlate(xe, c, mode="valid")[:n]
 
 
-def differences(x, order: int) -> np.ndarray:
+def differences(x, *, order: int) -> np.ndarray:
     """``(z - 1)^order x``: forward differences (exact integer coefficients)."""
     out = np.asarray(x, dtype=float)
     n = out.size
@@ -45,7 +45,7 @@ def differences(x, order: int) -> np.ndarray:
     return out
 
 
-def apply_rational(num, den, x) -> np.ndarray:
+def apply_rational(x, *, num, den) -> np.ndarray:
     """``(num(z)/den(z)) x`` with the causal (forward-stable) expansion of ``1/den``.
 
     An improper ratio is split by polynomial division, ``num = q den + r``: the
@@ -61,7 +61,7 @@ def apply_rational(num, den, x) -> np.ndarray:
         q, r = P.polydiv(num, den)
     else:
         q, r = np.zeros(1), num
-    out = advance(q, x) if np.any(q) else np.zeros(len(x))
+    out = advance(x, poly=q) if np.any(q) else np.zeros(len(x))
     if qdeg == 0:
         return out
     rr = np.zeros(qdeg + 1)
@@ -72,7 +72,7 @@ def apply_rational(num, den, x) -> np.ndarray:
     return out + lfilter(b, a, np.asarray(x, dtype=float))
 
 
-def anticausal_inverse(poly, x) -> np.ndarray:
+def anticausal_inverse(x, *, poly) -> np.ndarray:
     """``(1/poly(z)) x`` with the anti-causal expansion ``sum_j h_j z^j`` (poly's roots
     outside the unit circle): filtering backwards in time from the steady state at the end.
 
@@ -88,7 +88,7 @@ def anticausal_inverse(poly, x) -> np.ndarray:
     return y[::-1]
 
 
-def series_coefficients(num, den, count: int) -> np.ndarray:
+def series_coefficients(*, num, den, count: int) -> np.ndarray:
     """First ``count`` coefficients of the power series ``num(z)/den(z) = sum_j h_j z^j``
     about ``z = 0`` (``den(0) != 0``): the anti-causal impulse response."""
     num = np.asarray(num, dtype=float)

@@ -50,12 +50,12 @@ def stable_inversion_discrete(*, model: DiscreteModel, y_star, circle_tol: float
     Nu = real_poly_from_roots(split.unstable)
     Ns = real_poly_from_roots(split.stable)
     D = model.denominator(without_integrators=True)
-    y = differences(np.asarray(y_star, dtype=float), model.integrators)
+    y = differences(np.asarray(y_star, dtype=float), order=model.integrators)
     pad = D.size + 2
     ye = np.concatenate([y, np.full(pad, y[-1])])
-    v = anticausal_inverse(Nu, ye)
-    w = apply_rational([1.0], Ns, v)
-    u = advance(D, w)
+    v = anticausal_inverse(ye, poly=Nu)
+    w = apply_rational(v, num=[1.0], den=Ns)
+    u = advance(w, poly=D)
     return u[: y.size] / model.gain
 
 
@@ -83,5 +83,5 @@ def zpetc(*, model: DiscreteModel, y_star, circle_tol: float = 1e-6) -> np.ndarr
                               status="zero-at-one")
     num = P.polymul(D, Nu_rev)
     den = np.concatenate([np.zeros(nu), Ns])
-    v = differences(np.asarray(y_star, dtype=float), model.integrators)
-    return apply_rational(num, den, v) / (model.gain * dc * dc)
+    v = differences(np.asarray(y_star, dtype=float), order=model.integrators)
+    return apply_rational(v, num=num, den=den) / (model.gain * dc * dc)

@@ -190,10 +190,10 @@ class SteeringDesign:
     def feedforward(self, y_star) -> np.ndarray:
         """``u = (1/K) [A/N^s + P] (z - 1)^k y*`` on the grid of ``y_star`` (at rest before
         and after the grid)."""
-        y = differences(np.asarray(y_star, dtype=float), self.integrators)
-        u = apply_rational(self.A, self.Ns, y)
+        y = differences(np.asarray(y_star, dtype=float), order=self.integrators)
+        u = apply_rational(y, num=self.A, den=self.Ns)
         if self.P.size and np.any(self.P):
-            u = u + advance(self.P, y)
+            u = u + advance(y, poly=self.P)
         return u / self.gain
 
     def truncation_series(self, *, rtol: float = 1e-17) -> np.ndarray:
@@ -202,12 +202,12 @@ class SteeringDesign:
             return np.zeros(1)
         m = self.split.min_unstable_modulus
         count = int(math.ceil(math.log(1.0 / rtol) / math.log(m))) + 8 * self.Nu.size
-        return series_coefficients(self.B0, self.Nu, min(count, 2_000_000))
+        return series_coefficients(num=self.B0, den=self.Nu, count=min(count, 2_000_000))
 
     def truncation_bound(self, y_star) -> float:
         """Rigorous bound on ``max |u - u_stable|``: ``||h||_1 max|v| / |K|`` with ``h`` of
         :meth:`truncation_series` and ``v = (z - 1)^k y*``."""
-        v = differences(np.asarray(y_star, dtype=float), self.integrators)
+        v = differences(np.asarray(y_star, dtype=float), order=self.integrators)
         return float(np.sum(np.abs(self.truncation_series())) * np.max(np.abs(v))
                      / abs(self.gain))
 
