@@ -178,3 +178,34 @@ def test_rigid_inertia_matches_quadrature_of_eq16(link):
     J = w @ (link.rotary_inertia_per_length + link.mass_per_length * z**2)
     assert link.J_theta == pytest.approx(J, rel=1e-14)
     assert math.isclose(link.J_theta, 0.78 / 3 + 6.5e-6, rel_tol=1e-12)
+
+
+def test_forcing_coefficients_of_a_mode_are_its_eigenvalue(link):
+    """With g_i = phi_m (second derivatives from the field equations (5)), (12) and (13)
+    give G = delta_mn and G* = -omega_n^2 delta_mn: orthogonality and L phi = -w^2 phi."""
+    from flexdyn.feedforward.timoshenko_modal import _quadrature, forcing_coefficients
+
+    m = modal_model(link=link, n_modes=3)
+    rA, rI, EI, kGA = (link.mass_per_length, link.rotary_inertia_per_length, link.EI,
+                       link.kGA)
+    z, wq = _quadrature(link, float(m.omega[-1]))
+
+    def mode(k):
+        w = float(m.omega[k])
+        W, P, dW, dP = mode_shape(link=link, omega=w, z=z)
+        ddW = dP - rA * w**2 / kGA * W
+        ddP = -(kGA * (dW - P) + rI * w**2 * P) / EI
+        return W, P, dW, dP, ddW, ddP
+
+    for n in range(3):
+        Wn, Pn = mode(n)[:2]
+        for k in range(3):
+            W, P, dW, dP, ddW, ddP = mode(k)
+            G, Gs = forcing_coefficients(link=link, W=Wn, Psi=Pn, weights=wq, g_w=(W, dW, ddW),
+                                         g_psi=(P, dP, ddP))
+            ratio = (W @ (wq * Wn) + link.r0_squared * P @ (wq * Pn)) / \
+                (Wn @ (wq * Wn) + link.r0_squared * Pn @ (wq * Pn))
+            expect = 1.0 if k == n else 0.0
+            assert abs(ratio - expect) < 1e-10 * max(1.0, abs(ratio))
+            assert G == pytest.approx(ratio, abs=1e-12)
+            assert abs(Gs + m.omega[k] ** 2 * G) < 1e-9 * m.omega.max() ** 2

@@ -61,7 +61,8 @@ from flexdyn.feedforward.link import RotatingLink
 from flexdyn.feedforward.statespace import StateSpace
 
 __all__ = ["HuangParameters", "huang_parameters", "frequency_equation", "modal_frequencies",
-           "mode_shape", "shape_function", "static_flexibility", "paper_offset",
+           "mode_shape", "shape_function", "forcing_coefficients", "static_flexibility",
+           "paper_offset",
            "ModalModel", "modal_model", "FORMS"]
 
 #: Truncations of (25): ``paper`` -- (25) verbatim, with the feedthrough
@@ -241,6 +242,40 @@ def paper_offset(*, link: RotatingLink) -> float:
     exceeds the exact transfer function (see the module docstring)."""
     L = link.length
     return link.rotary_inertia_per_length * L**3 / (6.0 * link.EI * link.J_theta)
+
+
+def forcing_coefficients(*, link: RotatingLink, W, Psi, weights, g_w, g_psi
+                         ) -> tuple[float, float]:
+    """``(G_in, G*_in)`` of eqs. (12), (13) for one mode and one shape function ``g_i``.
+
+    ::
+
+        G_in  = int (g_iw W_n + r0^2 g_ipsi Psi_n) dz / int (W_n^2 + r0^2 Psi_n^2) dz
+        G*_in = int { kG/rho (g_iw'' - g_ipsi') W_n
+                      + r0^2 [E/rho g_ipsi'' + kG/(rho r0^2) (g_iw' - g_ipsi)] Psi_n } dz
+                / int (W_n^2 + r0^2 Psi_n^2) dz
+
+    with ``kG/rho = kGA/rhoA`` and ``E r0^2/rho = EI/rhoA``.
+
+    Parameters
+    ----------
+    link : RotatingLink
+    W, Psi : ndarray (n,)
+        The mode at the quadrature nodes.
+    weights : ndarray (n,)
+        Quadrature weights on ``[0, L]``.
+    g_w, g_psi : tuple of three ndarrays (n,)
+        The shape function and its first two derivatives at the nodes.
+    """
+    r0 = link.r0_squared
+    kG = link.kGA / link.mass_per_length
+    Er0 = link.EI / link.mass_per_length
+    gw, dgw, ddgw = g_w
+    gp, dgp, ddgp = g_psi
+    den = float(weights @ (W**2 + r0 * Psi**2))
+    num = float(weights @ (gw * W + r0 * gp * Psi))
+    num_star = float(weights @ (kG * (ddgw - dgp) * W + (Er0 * ddgp + kG * (dgw - gp)) * Psi))
+    return num / den, num_star / den
 
 
 def _quadrature(link, omega):
@@ -432,11 +467,11 @@ def modal_model(*, link: RotatingLink, n_modes: int = 4) -> ModalModel:
             scale = -scale
         W, P = W * scale, P * scale
         g, dg, ddg = shape_function(link=link, z=z)
-        den = float(wq @ (W**2 + r0 * P**2))
-        G2.append(float(wq @ (r0 * g * P)) / den)                                  # (12)
-        num_star = wq @ (-(link.kGA / rA) * dg * W
-                         + ((link.EI / rA) * ddg - (link.kGA / rA) * g) * P)      # (13)
-        G2s.append(float(num_star) / den)
+        zero = np.zeros_like(z)
+        Gi, Gis = forcing_coefficients(link=link, W=W, Psi=P, weights=wq,
+                                       g_w=(zero, zero, zero), g_psi=(g, dg, ddg))
+        G2.append(Gi)
+        G2s.append(Gis)
         W_tip.append(float(Wl[0] * scale))
         Psi_hub.append(float(P0[1] * scale))
         shapes.append(scale)
