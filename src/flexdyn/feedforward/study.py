@@ -240,9 +240,11 @@ class FeedforwardStudy:
                          f"({st['pre_action_s']:.3f} s), |z_u|min = "
                          f"{st['min_unstable_zero_modulus']:.6g}, delay d = {st['delay']}, "
                          f"Diophantine residuals {', '.join(f'{r:.1e}' for r in st['diophantine_residuals'])}")
+        rho = self.spectral_radius
+        growth = (f" (> 1: unstable, growth time {s.sampling_time / math.log(rho):.3g} s)"
+                  if rho > 1 else "")
         lines += [f"PD loop (kp = {s.kp:g}, kd = {s.kd:g}) on the FE plant: spectral radius "
-                  f"{self.spectral_radius:.8f}" + (" (> 1: slowly unstable)"
-                                                     if self.spectral_radius > 1 else ""),
+                  f"{rho:.8f}{growth}",
                   "", "tracking on the FE plant:", self.metrics_table()]
         if any(m.method == "feedback" for m in self.metrics) and \
                 any(m.method == "steering" and m.feedback for m in self.metrics):

@@ -21,6 +21,13 @@ def save(fig, path, *, dpi=120):
     pyplot().close(fig)
 
 
+def _window(study):
+    """Time window worth showing: from just before the earliest pre-action to the end."""
+    pre = max((m.pre_action_s for m in study.metrics if m.peak_torque < 1e3), default=0.0)
+    run = next(iter(study.runs.values()))
+    return -pre - 0.3, run.t[-1]
+
+
 def tracking(study, *, method: str = "steering"):
     """Tip position, tracking error and torque with feed-forward + PD vs PD alone."""
     plt = pyplot()
@@ -48,6 +55,7 @@ def tracking(study, *, method: str = "steering"):
     ax[0].legend(loc="best", fontsize=8)
     ax[2].legend(loc="best", fontsize=8)
     ax[0].set_title(f"{study.settings.name}: tracking with feed-forward and PD (cf. paper Fig. 4)")
+    ax[2].set_xlim(*_window(study))
     fig.tight_layout()
     return fig
 
@@ -63,6 +71,7 @@ def methods(study):
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
     ax.set_title("tracking error on the FE plant")
+    ax.set_xlim(*_window(study))
     fig.tight_layout()
     return fig
 
