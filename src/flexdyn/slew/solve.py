@@ -1,0 +1,235 @@
+"""The transcription method object and the solve driver (problem -> method -> solution).
+
+:class:`Collocation` holds the method's settings; :func:`solve` runs
+
+1. feasibility pre-checks (contradictory bounds, endpoint states outside path
+   constraints) that raise :class:`~flexdyn.errors.InfeasibleError` naming the
+   constraint;
+2. a solve on a uniform mesh (``intervals`` x Radau degree ``degree``);
+3. switch-time refinement (:mod:`flexdyn.slew.refine`) repeated until the control
+   structure is stable, warm-started from the previous solve;
+4. mesh refinement where the propagated trajectory violates a path constraint
+   between the nodes or the final-condition error exceeds ``verify_tol``;
+5. verification (:func:`flexdyn.slew.verify.verify`), always attached.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass
+
+import numpy as np
+
+from flexdyn.errors import ConvergenceError, InfeasibleError
+from flexdyn.slew.collocation import transcribe_and_solve
+from flexdyn.slew.mesh import Mesh
+from flexdyn.slew.problem import SlewProblem
+from flexdyn.slew.refine import control_arcs, split_intervals, structure_mesh
+from flexdyn.slew.solution import SlewSolution
+from flexdyn.slew.verify import propagate, verify
+
+__all__ = ["Collocation", "solve", "check_consistency"]
+
+
+@dataclass(frozen=True)
+class Collocation:
+    """Radau collocation with switch-time and mesh refinement.
+
+    Parameters
+    ----------
+    intervals : int
+        Intervals of the first (uniform) mesh.
+    degree : int
+        Radau degree of the first solve.
+    refine : bool
+        Run switch-time refinement.
+    refine_degree : int
+        Radau degree after refinement.
+    refine_intervals : int or None
+        Intervals distributed over the refined phases (default: ``intervals``).
+    max_rounds : int
+        Maximum switch-time refinement rounds.
+    mesh_rounds : int
+        Maximum path-constraint mesh-refinement rounds.
+    verify_tol : float
+        Relative tolerance of final-condition error and path violation.
+    tol : float
+        IPOPT tolerance.
+    max_iter : int
+        IPOPT iteration limit.
+    """
+
+    intervals: int = 60
+    degree: int = 3
+    refine: bool = True
+    refine_degree: int = 5
+    refine_intervals: int | None = None
+    max_rounds: int = 3
+    mesh_rounds: int = 4
+    verify_tol: float = 1e-7
+    tol: float = 1e-10
+    max_iter: int = 3000
+    verbose: bool = False
+
+
+def check_consistency(problem: SlewProblem) -> None:
+    """Raise :class:`InfeasibleError` for contradictory constraints (names the constraint)."""
+    lo, hi = problem.control_lower, problem.control_upper
+    for k in range(problem.n_controls):
+        if lo[k] > hi[k]:
+            raise InfeasibleError(f"controls: lower bound {lo[k]} > upper bound {hi[k]} for "
+                                  f"'{problem.dynamics.control_names[k]}'")
+    for c in problem.initial + problem.final + problem.path:
+        bad = np.nonzero(c.lower > c.upper)[0]
+        if bad.size:
+            raise InfeasibleError(f"constraint '{c.name}' row {bad[0]}: lower "
+                                  f"{c.lower[bad[0]]} > upper {c.upper[bad[0]]}")
+    if problem.time.upper < problem.time.lower:
+        raise InfeasibleError("final time: lower > upper")
+    for which, x in (("initial", problem.fixed_initial_state()),
+                     ("final", problem.fixed_final_state())):
+        if x is None:
+            continue
+        for c in problem.path:
+            v = c.violation(x[:, None])[:, 0]
+            if np.any(v > 1e-12 * c.scale()):
+                i = int(np.argmax(v))
+                raise InfeasibleError(
+                    f"the {which} state violates path constraint '{c.name}' (row {i}: "
+                    f"{float((c.G @ x)[i]):.6g} outside [{c.lower[i]:.6g}, {c.upper[i]:.6g}])",
+                    advice="the endpoint conditions and the path constraints contradict")
+
+
+def _guess_from(sol_raw):
+    """Warm-start function from a previous transcription result."""
+    from flexdyn.slew.solution import SlewSolution as _S
+
+    prev = _S(raw=sol_raw)
+
+    def guess(t_points, t_mid):
+        return prev.state(t_points), prev.raw.U[:, prev._locate(t_mid)[0]]
+
+    return guess
+
+
+def _history(raw, label):
+    return {"step": label, "intervals": int(raw.U.shape[1]), "degree": raw.tables.degree,
+            "phases": len(raw.mesh.phases), "t_final": raw.t_final, "objective": raw.objective,
+            "ipopt_status": raw.status, "iterations": raw.iterations,
+            "time": raw.solve_time}
+
+
+def _time_guess(problem: SlewProblem) -> float:
+    if problem.time.guess is not None:
+        return float(problem.time.guess)
+    if problem.time.fixed:
+        return float(problem.time.lower)
+    g = 10.0
+    return float(min(max(g, problem.time.lower), problem.time.upper))
+
+
+def solve(problem: SlewProblem, *, method: Collocation | None = None,
+          warm_start: SlewSolution | None = None) -> SlewSolution:
+    """Solve ``problem`` with ``method`` (default :class:`Collocation`); always verified.
+
+    Raises
+    ------
+    InfeasibleError
+        Contradictory constraints or no feasible trajectory (names the constraint).
+    ConvergenceError
+        IPOPT failed for another reason.
+    """
+    method = method or Collocation()
+    check_consistency(problem)
+    t0 = _time.perf_counter()
+    m = problem.n_controls
+    kw = dict(tol=method.tol, max_iter=method.max_iter, verbose=method.verbose)
+    history = []
+    if warm_start is not None:
+        mesh = warm_start.raw.mesh
+        raw = transcribe_and_solve(problem, mesh=mesh, degree=warm_start.raw.tables.degree,
+                                   guess=_guess_from(warm_start.raw), **kw)
+    else:
+        tg = _time_guess(problem)
+        mesh = Mesh.uniform(intervals=method.intervals, n_controls=m, t_final=tg)
+        raw = transcribe_and_solve(problem, mesh=mesh, degree=method.degree, **kw)
+    history.append(_history(raw, "uniform"))
+    refined = False
+    if method.refine and not problem.time.fixed:
+        nref = method.refine_intervals or method.intervals
+        signature = None
+        for rnd in range(method.max_rounds):
+            arcs = [control_arcs(U_k=raw.U[k], lo=problem.control_lower[k],
+                                 hi=problem.control_upper[k], t_nodes=raw.t_nodes)
+                    for k in range(m)]
+            new_mesh = structure_mesh(arcs_per_control=arcs, t_final=raw.t_final,
+                                      intervals=nref)
+            if new_mesh is None:
+                break
+            sig = tuple(p.modes for p in new_mesh.phases)
+            if sig == signature:
+                refined = True
+                break
+            signature = sig
+            try:
+                raw_new = transcribe_and_solve(problem, mesh=new_mesh, degree=method.refine_degree,
+                                               guess=_guess_from(raw), **kw)
+            except (ConvergenceError, InfeasibleError):
+                break
+            history.append(_history(raw_new, f"switch-time refinement {rnd + 1}"))
+            raw = raw_new
+        else:
+            refined = True
+    solution = SlewSolution(raw=raw, history=history)
+    ver = verify(solution)
+    # mesh refinement for path violations between nodes / final-condition error
+    for rnd in range(method.mesh_rounds):
+        if ver.final_error_rel <= method.verify_tol and ver.path_violation_rel <= method.verify_tol:
+            break
+        bad = _bad_intervals(solution, tol=method.verify_tol)
+        if ver.final_error_rel > method.verify_tol or not np.any(bad):
+            bad[:] = True
+        mesh = split_intervals(raw.mesh, bad, parts=2 if np.all(bad) else 4)
+        try:
+            raw_new = transcribe_and_solve(problem, mesh=mesh, degree=raw.tables.degree,
+                                           guess=_guess_from(raw), **kw)
+        except (ConvergenceError, InfeasibleError):
+            break
+        history.append(_history(raw_new, f"mesh refinement {rnd + 1}"))
+        raw = raw_new
+        solution = SlewSolution(raw=raw, history=history)
+        ver = verify(solution)
+    solution.verification = ver
+    ok = ver.passed(max(method.verify_tol, 1e-6))
+    if ok and (refined or problem.time.fixed or not method.refine):
+        solution.status = "optimal"
+    elif ok:
+        solution.status = "optimal-unrefined"
+    else:
+        solution.status = "verification-failed"
+    solution.solve_time = _time.perf_counter() - t0
+    return solution
+
+
+def _bad_intervals(solution: SlewSolution, *, tol: float) -> np.ndarray:
+    """Intervals whose dense propagated states violate a path constraint by > ``tol`` (rel)."""
+    raw = solution.raw
+    prob = solution.problem
+    N = raw.U.shape[1]
+    bad = np.zeros(N, dtype=bool)
+    if not prob.path:
+        return bad
+    dyn = prob.dynamics
+    sub = 16
+    t, X = propagate(dyn if prob.plant is None else dyn, x0=raw.X[:, 0], t_nodes=raw.t_nodes,
+                     U=raw.U, substeps=sub)
+    for c in prob.path:
+        v = c.violation(X) / c.scale()[:, None]
+        worst = np.max(v, axis=0)
+        hit = np.nonzero(worst > tol)[0]
+        for j in hit:
+            i = min(max((j - 1) // sub, 0), N - 1)
+            bad[i] = True
+            if i + 1 < N:
+                bad[i + 1] = bad[i + 1] or (j % sub == 0)
+    return bad
