@@ -74,7 +74,7 @@ def _point_times(h: np.ndarray, tau: np.ndarray) -> np.ndarray:
 def transcribe_and_solve(problem: SlewProblem, *, mesh: Mesh, degree: int,
                          guess: Callable | None = None, tol: float = 1e-10,
                          max_iter: int = 3000, ipopt_options: dict | None = None,
-                         verbose: bool = False) -> TranscriptionResult:
+                         verbose: bool = False, wall_time: float | None = None) -> TranscriptionResult:
     """Build the NLP for ``mesh`` and solve it with IPOPT.
 
     Parameters
@@ -196,6 +196,8 @@ def transcribe_and_solve(problem: SlewProblem, *, mesh: Mesh, degree: int,
             "ipopt.sb": "yes", "ipopt.tol": tol, "ipopt.max_iter": max_iter,
             "ipopt.bound_relax_factor": 0.0, "ipopt.mu_strategy": "adaptive",
             "ipopt.acceptable_tol": max(tol * 100, 1e-8), "ipopt.acceptable_iter": 10}
+    if wall_time is not None:
+        opts["ipopt.max_wall_time"] = float(wall_time)
     for key, val in (ipopt_options or {}).items():
         opts[key if "." in key else f"ipopt.{key}"] = val
     G = ca.vertcat(*g)

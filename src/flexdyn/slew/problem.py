@@ -29,6 +29,7 @@ __all__ = [
     "TimeSpec",
     "VerificationPlant",
     "SlewProblem",
+    "group_constraint",
 ]
 
 
@@ -259,3 +260,43 @@ def _fixed_state(cons, n) -> np.ndarray | None:
         return None
     sol, *_ = np.linalg.lstsq(G, np.array(vals), rcond=None)
     return sol
+
+
+def group_constraint(dynamics, *, on: str, lower, upper, name: str | None = None,
+                     row=None, entries=None) -> LinearConstraint:
+    """Constraint on the named group ``on`` of ``dynamics`` (optionally one ``row`` of it).
+
+    Parameters
+    ----------
+    on : str
+        Group name (``"x"``, ``"v"``, ``"q"``, a deflection...) or a state name.
+    lower, upper : float or array
+        Bounds (``lower == upper`` fixes; ``None`` entries are free).
+    row : sequence of float, optional
+        Constrain the combination ``row @ group`` instead of the group itself.
+    entries : sequence of int, optional
+        Keep only these rows of the group.
+    """
+    G = np.asarray(dynamics.group(on), dtype=float)
+    label = on
+    if entries is not None:
+        G = G[list(entries)]
+        label = f"{on}{list(entries)}"
+    if row is not None:
+        r = np.asarray(row, dtype=float).ravel()
+        if r.size != G.shape[0]:
+            raise InputError(f"row has {r.size} entries, '{on}' has {G.shape[0]}",
+                             item=name or on, field="row")
+        G = r[None, :] @ G
+        label = f"{list(r)} . {on}"
+    k = G.shape[0]
+
+    def fill(v, default):
+        if v is None:
+            return np.full(k, default)
+        arr = np.array([default if e is None else e for e in np.atleast_1d(np.asarray(v, dtype=object))],
+                       dtype=float)
+        return np.full(k, arr[0]) if arr.size == 1 else arr
+
+    return LinearConstraint(name=name or label, G=G, lower=fill(lower, -np.inf),
+                            upper=fill(upper, np.inf))

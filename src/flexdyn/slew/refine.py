@@ -96,7 +96,7 @@ def control_arcs(*, U_k, lo, hi, t_nodes, tol=1e-4, short=2):
 
 
 def structure_mesh(*, arcs_per_control, t_final, intervals, min_intervals=2,
-                   max_phases=60):
+                   max_phases=24):
     """Mesh of phases from the union of every control's arcs (``None`` if too many)."""
     bounds = {0.0, float(t_final)}
     for arcs in arcs_per_control:

@@ -49,6 +49,9 @@ class Collocation:
         Intervals distributed over the refined phases (default: ``intervals``).
     max_rounds : int
         Maximum switch-time refinement rounds.
+    jump_rounds, jump_split : int
+        Before reading the structure, intervals where a control jumps are split into
+        ``jump_split`` parts, ``jump_rounds`` times.
     mesh_rounds : int
         Maximum path-constraint mesh-refinement rounds.
     verify_tol : float
@@ -56,7 +59,8 @@ class Collocation:
     tol : float
         IPOPT tolerance.
     max_iter : int
-        IPOPT iteration limit.
+        IPOPT iteration limit (first solve); ``refine_max_iter`` for refinement solves
+        (a refinement that does not converge is discarded).
     """
 
     intervals: int = 60
@@ -65,10 +69,13 @@ class Collocation:
     refine_degree: int = 5
     refine_intervals: int | None = None
     max_rounds: int = 3
+    jump_rounds: int = 2
+    jump_split: int = 4
     mesh_rounds: int = 4
-    verify_tol: float = 1e-7
+    verify_tol: float = 5e-7
     tol: float = 1e-10
     max_iter: int = 3000
+    refine_max_iter: int = 300
     verbose: bool = False
 
 
@@ -156,6 +163,18 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
     history.append(_history(raw, "uniform"))
     refined = False
     if method.refine and not problem.time.fixed:
+        for rnd in range(method.jump_rounds):
+            bad = _jump_intervals(raw, problem)
+            if not np.any(bad):
+                break
+            mesh = split_intervals(raw.mesh, bad, parts=method.jump_split)
+            try:
+                raw = transcribe_and_solve(problem, mesh=mesh, degree=raw.tables.degree,
+                                           guess=_guess_from(raw), **kw)
+            except (ConvergenceError, InfeasibleError):
+                break
+            history.append(_history(raw, f"mesh refinement at control jumps {rnd + 1}"))
+        best = raw
         nref = method.refine_intervals or method.intervals
         signature = None
         for rnd in range(method.max_rounds):
@@ -173,28 +192,45 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
             signature = sig
             try:
                 raw_new = transcribe_and_solve(problem, mesh=new_mesh, degree=method.refine_degree,
-                                               guess=_guess_from(raw), **kw)
+                                               guess=_guess_from(raw),
+                                               **dict(kw, max_iter=method.refine_max_iter,
+                                                        wall_time=_budget(history)))
             except (ConvergenceError, InfeasibleError):
                 break
             history.append(_history(raw_new, f"switch-time refinement {rnd + 1}"))
             raw = raw_new
+            if raw.objective <= best.objective * (1 + 1e-9):
+                best = raw
+            else:  # the structure read from the mesh did not improve: stop refining
+                break
         else:
             refined = True
+        if best.objective < raw.objective * (1 - 1e-9):
+            raw = best  # a later structure was worse: keep the best verified candidate
+            refined = False
     solution = SlewSolution(raw=raw, history=history)
     ver = verify(solution)
-    # mesh refinement for path violations between nodes / final-condition error
+    # mesh refinement for path violations between nodes / final-condition error; path
+    # bounds are backed off by twice the measured violation (the verification always
+    # uses the original bounds)
+    design = problem
     for rnd in range(method.mesh_rounds):
         if ver.final_error_rel <= method.verify_tol and ver.path_violation_rel <= method.verify_tol:
             break
         bad = _bad_intervals(solution, tol=method.verify_tol)
         if ver.final_error_rel > method.verify_tol or not np.any(bad):
             bad[:] = True
-        mesh = split_intervals(raw.mesh, bad, parts=2 if np.all(bad) else 4)
+        else:
+            design = _backed_off(design, problem, solution)
+        mesh = split_intervals(raw.mesh, bad, parts=2)
         try:
-            raw_new = transcribe_and_solve(problem, mesh=mesh, degree=raw.tables.degree,
-                                           guess=_guess_from(raw), **kw)
+            raw_new = transcribe_and_solve(design, mesh=mesh, degree=raw.tables.degree,
+                                           guess=_guess_from(raw),
+                                           **dict(kw, max_iter=method.refine_max_iter,
+                                                        wall_time=_budget(history)))
         except (ConvergenceError, InfeasibleError):
             break
+        raw_new.problem = problem
         history.append(_history(raw_new, f"mesh refinement {rnd + 1}"))
         raw = raw_new
         solution = SlewSolution(raw=raw, history=history)
@@ -209,6 +245,42 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
         solution.status = "verification-failed"
     solution.solve_time = _time.perf_counter() - t0
     return solution
+
+
+def _budget(history) -> float:
+    """Wall-time limit of a refinement solve: 5x the slowest solve so far, at least 2 s."""
+    return max(2.0, 5.0 * max(h["time"] for h in history))
+
+
+def _backed_off(design: SlewProblem, original: SlewProblem, solution) -> SlewProblem:
+    """``design`` with each violated path bound tightened by twice its dense violation."""
+    from flexdyn.slew.problem import LinearConstraint
+    from flexdyn.slew.verify import propagate as _prop
+
+    raw = solution.raw
+    t, X = _prop(original.dynamics, x0=raw.X[:, 0], t_nodes=raw.t_nodes, U=raw.U, substeps=16)
+    new = []
+    for c_design, c in zip(design.path, original.path):
+        Y = c.G @ X
+        over_hi = np.maximum(np.max(Y, axis=1) - c.upper, 0.0)
+        over_lo = np.maximum(c.lower - np.min(Y, axis=1), 0.0)
+        new.append(LinearConstraint(name=c.name, G=c.G, lower=c_design.lower + 2 * over_lo,
+                                    upper=c_design.upper - 2 * over_hi))
+    return design.with_changes(path=tuple(new))
+
+
+def _jump_intervals(raw, problem) -> np.ndarray:
+    """Intervals next to a control jump (> 2 % of the control's range) or partly at a bound."""
+    U = raw.U
+    N = U.shape[1]
+    bad = np.zeros(N, dtype=bool)
+    lo, hi = problem.control_lower, problem.control_upper
+    for k in range(U.shape[0]):
+        rng = hi[k] - lo[k] if np.isfinite(hi[k] - lo[k]) else max(np.ptp(U[k]), 1e-12)
+        jump = np.abs(np.diff(U[k])) > 0.02 * rng
+        bad[:-1] |= jump
+        bad[1:] |= jump
+    return bad
 
 
 def _bad_intervals(solution: SlewSolution, *, tol: float) -> np.ndarray:

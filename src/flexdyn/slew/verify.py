@@ -5,8 +5,8 @@ The piecewise-constant control of the solution is applied to the *full* dynamics
 dynamics) from the initial state and propagated interval by interval:
 
 * linear plants: exact zero-order-hold steps (matrix exponential, Van Loan);
-* nonlinear plants: ``scipy.integrate.solve_ivp`` (DOP853, rtol = atol = 1e-12)
-  restarted at each interval so the control is smooth within each call.
+* nonlinear plants: SUNDIALS CVODES (rtol = atol = 1e-12) restarted at each
+  interval so the control is smooth within each call.
 
 Reported: final-condition error (absolute and relative to the size of each quantity
 during the maneuver), the deviation of the propagated from the collocated states,
@@ -66,23 +66,17 @@ def propagate(dynamics, *, x0, t_nodes, U, substeps: int = 8, hold: float = 0.0,
     if hold > 0:
         segments.append((t_nodes[-1], t_nodes[-1] + hold, np.zeros(U.shape[0]), hold_substeps))
     if lin is None:
-        from scipy.integrate import solve_ivp
-
-        f = dynamics.casadi_function()
+        integrators = {}
         for a, b, u, k in segments:
             if b <= a:
                 continue
-            uu = np.asarray(u, dtype=float)
-
-            def rhs(_t, y, uu=uu):
-                return np.asarray(f(y, uu)).ravel()
-
-            grid = np.linspace(a, b, k + 1)[1:]
-            sol = solve_ivp(rhs, (a, b), x, method="DOP853", rtol=1e-12,
-                            atol=1e-12 * max(1.0, float(np.max(np.abs(x)))), t_eval=grid)
-            x = sol.y[:, -1].copy()
-            ts.extend(sol.t.tolist())
-            xs.extend(sol.y.T)
+            if k not in integrators:
+                integrators[k] = _scaled_integrator(dynamics, k)
+            out = integrators[k](x0=x, p=np.concatenate([np.asarray(u, float), [b - a]]))
+            Y = np.asarray(out["xf"])
+            x = Y[:, -1].copy()
+            ts.extend((a + (b - a) * np.arange(1, k + 1) / k).tolist())
+            xs.extend(Y.T)
     else:
         from flexdyn.slew.dynamics import LinearDynamics
 
@@ -97,6 +91,24 @@ def propagate(dynamics, *, x0, t_nodes, U, substeps: int = 8, hold: float = 0.0,
                 ts.append(a + (b - a) * (j + 1) / k)
                 xs.append(x.copy())
     return np.asarray(ts), np.asarray(xs).T
+
+
+def _scaled_integrator(dynamics, k: int):
+    """CVODES (SUNDIALS) integrator of ``h f(x, u)`` on ``tau in [0, 1]``, ``k`` outputs.
+
+    Tolerances 1e-12 (relative and absolute): an accurate, independent propagation
+    of the piecewise-constant control (one call per interval, so the control is
+    smooth within each call).
+    """
+    import casadi as ca
+
+    n, m = dynamics.n_states, dynamics.n_controls
+    x = ca.SX.sym("x", n)
+    p = ca.SX.sym("p", m + 1)
+    ode = p[m] * dynamics.casadi_function()(x, p[:m])
+    grid = list(np.arange(1, k + 1) / k)
+    return ca.integrator("prop", "cvodes", {"x": x, "p": p, "ode": ode}, 0.0, grid,
+                         {"abstol": 1e-12, "reltol": 1e-12, "max_num_steps": 100000})
 
 
 def verify(solution, *, substeps: int = 8) -> Verification:
