@@ -122,6 +122,19 @@ def _pydantic_to_input_error(err: ValidationError, source: str) -> InputError:
     return InputError(msg, source=source, item=item, field=fld)
 
 
+def _unbool_on(data: dict) -> dict:
+    """YAML 1.1 reads the key ``on`` as ``True``: give path constraints their ``on`` back."""
+    pcs = data.get("path_constraints")
+    if isinstance(pcs, list):
+        fixed = []
+        for pc in pcs:
+            if isinstance(pc, dict) and True in pc and "on" not in pc:
+                pc = {("on" if k is True else k): v for k, v in pc.items()}
+            fixed.append(pc)
+        data = dict(data, path_constraints=fixed)
+    return data
+
+
 def _dynamics(spec: DynamicsSpec):
     from flexdyn.slew import dynamics as D
     from flexdyn.slew import gimbal as Gm
@@ -179,6 +192,7 @@ def problem_from_dict(data, *, source: str = "<dict>"):
 
     if not isinstance(data, dict):
         raise InputError("expected a mapping at the top level", source=source, item="document")
+    data = _unbool_on(data)
     try:
         spec = ProblemFile.model_validate(data)
     except ValidationError as err:
