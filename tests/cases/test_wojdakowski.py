@@ -46,7 +46,7 @@ def test_p10_unconstrained_dgm():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["P2", "P4", "P4e", "P5", "P5e"])
+@pytest.mark.parametrize("name", ["P2", "P4", "P5"])
 def test_table1_cases_no_worse_than_thesis(name):
     sol = solve(problem(name))
     _check_verified(sol)
@@ -76,9 +76,11 @@ def test_p12_dgm_with_flex_bound():
 
 
 @pytest.mark.slow
-def test_p3_effort_as_printed_is_slower_than_thesis():
-    # J = 200 int u^2 + t_f as printed (eq. 4.25) trades ~18 s for effort: the thesis'
-    # 33.8 s is the min-time value, not attainable with the printed weights.
-    sol = solve(problem("P3"))
+@pytest.mark.parametrize("name, minimum", [("P3", "P2"), ("P4e", "P4"), ("P5e", "P5")])
+def test_effort_as_printed_is_much_slower_than_thesis(name, minimum):
+    # J = 200 int u^2 + t_f as printed (eq. 4.25) trades 15-20 s for effort: the thesis'
+    # values (within 0.4 % of the min-time ones) are not attainable with the printed weights.
+    sol = solve(problem(name))
     _check_verified(sol)
-    assert sol.t_final > TABLE1["P3"].t_final * 1.2
+    assert sol.t_final > TABLE1[name].t_final * 1.2
+    assert sol.t_final > solve(problem(minimum)).t_final
