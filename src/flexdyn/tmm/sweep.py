@@ -59,6 +59,20 @@ def _null_space(c: np.ndarray) -> np.ndarray:
     return vt[rank:].T.copy()
 
 
+def _safe_inv(P):
+    """Batched inverse; an exactly singular block gives NaN (the caller nudges omega)."""
+    try:
+        return np.linalg.inv(P)
+    except np.linalg.LinAlgError:
+        out = np.full(P.shape, np.nan, dtype=P.dtype)
+        for i in range(P.shape[0]):
+            try:
+                out[i] = np.linalg.inv(P[i])
+            except np.linalg.LinAlgError:
+                pass
+        return out
+
+
 class SweepState:
     """The condensed state at the current station of a left-to-right sweep.
 
@@ -155,7 +169,7 @@ class SweepState:
         if m == 1:
             with np.errstate(divide="ignore", invalid="ignore"):
                 return 1.0 / P
-        return np.linalg.inv(P)
+        return _safe_inv(P)
 
     def _congruence(self, T):
         """Change coordinates ``q = T p`` (T constant, nq x np)."""
