@@ -123,3 +123,23 @@ def test_result_reports_its_certificate():
     assert np.all(res.lower <= res.omega) and np.all(res.omega <= res.upper)
     assert res.max_relative_uncertainty < 1e-13
     assert_allclose(d["hz"], np.array(d["omega"]) / (2 * np.pi))
+
+
+def test_timoshenko_low_modes_do_not_depend_on_how_many_are_asked():
+    """A bisection batch spans many octaves; the doubling count follows each value's own
+    frequency, so mode 1 is the same whether 5 or 60 modes are requested. Reference: the
+    exact transfer matrix exp(A L) in 40-digit mpmath, pinned-free frequency determinant."""
+    EI, kGA, rhoA, rhoI = 0.1666667, 6375.0, 0.78, 6.5e-6
+    chain = Chain([TimoshenkoBeam(length=1.0, EI=EI, kGA=kGA, mass_per_length=rhoA,
+                                  rotary_inertia_per_length=rhoI)], left="pinned", right="free")
+    a = natural_frequencies(chain, count=5).omega[0]
+    b = natural_frequencies(chain, count=60).omega[0]
+
+    def det(w):
+        A = mp.matrix(4, 4)
+        A[0, 1], A[0, 3], A[1, 2] = 1, 1 / mp.mpf(kGA), 1 / mp.mpf(EI)
+        A[2, 1], A[2, 3], A[3, 0] = -mp.mpf(rhoI) * w**2, -1, -mp.mpf(rhoA) * w**2
+        T = mp.expm(A)
+        return T[2, 1] * T[3, 3] - T[2, 3] * T[3, 1]     # pinned-free: M(L) = V(L) = 0
+    ref = float(mp.findroot(det, mp.mpf(a)))
+    assert abs(a / ref - 1) < 1e-13 and abs(b / ref - 1) < 1e-13

@@ -184,6 +184,30 @@ def timoshenko_dynamic_stiffness(*, EI, kGA, mass_term, rhoI_s2, length, count=F
     mass_term = np.asarray(mass_term)
     rhoI_s2 = np.broadcast_to(np.asarray(rhoI_s2), mass_term.shape)
     EI = np.asarray(EI)
+    kGA = np.asarray(kGA)
+    # The number of doublings follows the largest |s| of the batch; evaluate batches that
+    # span several octaves of |s|^2 in groups, so low frequencies are not computed with
+    # needlessly many doublings (each adds rounding).
+    mag = np.abs(mass_term)
+    if mass_term.ndim == 1 and mass_term.size > 1:
+        with np.errstate(divide="ignore"):
+            bucket = np.floor(np.log(np.maximum(mag, 1e-300)) / np.log(16.0))
+        if bucket.max() - bucket.min() >= 1:
+            D = np.empty(mass_term.shape + (4, 4), dtype=np.result_type(mass_term, EI, kGA,
+                                                                        float))
+            J0 = np.zeros(mass_term.shape, dtype=np.int64)
+            for b in np.unique(bucket):
+                idx = np.flatnonzero(bucket == b)
+                sub = lambda a: a[idx] if np.ndim(a) else a  # noqa: E731
+                out = timoshenko_dynamic_stiffness(EI=sub(EI), kGA=sub(kGA),
+                                                   mass_term=mass_term[idx],
+                                                   rhoI_s2=rhoI_s2[idx], length=length,
+                                                   count=count)
+                if count:
+                    D[idx], J0[idx] = out
+                else:
+                    D[idx] = out
+            return (D, J0) if count else D
     K = doublings_needed(EI=np.min(np.abs(EI)), kGA=np.min(np.abs(kGA)),
                          mass_abs_max=_amax(mass_term), rhoI_abs_max=_amax(rhoI_s2),
                          length=length, count=count)
