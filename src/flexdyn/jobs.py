@@ -191,11 +191,28 @@ def _sweep_section(chain, k, job, od, written, report):
     from flexdyn.plotting import tmm as P
 
     path, values = parse_param(job["param"])
-    region = parse_region(job["region"], what=f"analyses.sweep[{k - 1}].region")
     data = load_yaml(chain.source)
     data.pop("analyses", None)
-    sw = run_sweep(data, path=path, values=values, region=region, progress=False)
     tag = f"sweep{k}"
+    if job.get("count"):
+        from flexdyn.analysis.sweep import frequency_sweep
+
+        fsw = frequency_sweep(data, path=path, values=values, count=job["count"])
+        written.append(od.write_json(f"{tag}.json", fsw.to_dict()))
+        P.save(fsw.plot(title=job.get("label")), od.path / f"{tag}_frequencies.png")
+        written.append(od.target / f"{tag}_frequencies.png")
+        report += [f"## Sweep {k}: {job.get('label') or path}", "",
+                   f"The lowest {job['count']} natural frequencies, certified at each of "
+                   f"{len(values)} values of `{path}` ({values[0]:g} to {values[-1]:g}).", "",
+                   "| value | " + " | ".join(f"f{j + 1} [Hz]" for j in range(job["count"])) + " |",
+                   "|---:|" + "---:|" * job["count"]]
+        for v, row in zip(fsw.values, fsw.omega):
+            report.append(f"| {v:g} | " + " | ".join(f"{w / (2 * np.pi):.5g}" for w in row)
+                          + " |")
+        report += ["", f"![{tag}]({tag}_frequencies.png)", ""]
+        return
+    region = parse_region(job["region"], what=f"analyses.sweep[{k - 1}].region")
+    sw = run_sweep(data, path=path, values=values, region=region, progress=False)
     written.append(od.write_json(f"{tag}.json", sw.to_dict()))
     P.save(sw.plot(title=job.get("label")), od.path / f"{tag}_root_locus.png")
     written.append(od.target / f"{tag}_root_locus.png")

@@ -69,6 +69,10 @@ class ModeShape:
     V: np.ndarray
     rayleigh_omega: float
     normalization: str
+    state: np.ndarray | None = None          # (p, 2d) local states (frames, spatial)
+    state_names: tuple = ()
+    position: np.ndarray | None = None       # (p, 3) undeformed positions, global
+    displacement: np.ndarray | None = None   # (p, 3) translations, global
 
     @property
     def rayleigh_error(self) -> float:
@@ -76,7 +80,13 @@ class ModeShape:
         return abs(self.rayleigh_omega - self.omega) / self.omega
 
     def to_dict(self) -> dict:
-        return {"mode": self.number, "omega": self.omega, "hz": self.omega / (2 * math.pi),
+        extra = {}
+        if self.state is not None:
+            extra = {"state_names": list(self.state_names), "state": self.state.tolist(),
+                     "position": self.position.tolist(),
+                     "displacement": self.displacement.tolist()}
+        return {**extra, "mode": self.number, "omega": self.omega,
+                "hz": self.omega / (2 * math.pi),
                 "x": self.x.tolist(), "element": self.element.tolist(), "w": self.w.tolist(),
                 "psi": self.psi.tolist(), "M": self.M.tolist(), "V": self.V.tolist(),
                 "normalization": self.normalization,
@@ -105,9 +115,14 @@ class ModeShapes:
         return {"modes": [m.to_dict() for m in self.modes]}
 
     def plot(self, **kw):
-        """Draw the deformed arm for each mode (:func:`flexdyn.plotting.tmm.mode_shapes`)."""
+        """Draw each mode: w, psi, M, V along a straight chain
+        (:func:`flexdyn.plotting.tmm.mode_shapes`), or the deformed arm of a frame or a
+        spatial chain (:func:`flexdyn.plotting.tmm.deformed_arm`)."""
         from flexdyn.plotting import tmm as P
 
+        if self.modes and self.modes[0].position is not None:
+            kw.pop("quantities", None)
+            return P.deformed_arm(self, **kw)
         return P.mode_shapes(self, **kw)
 
 
@@ -163,16 +178,22 @@ def mode_shapes(chain, *, modes=None, count: int | None = None, points: int = 41
         first = int(np.searchsorted(frequencies.omega, frequencies.lower[number - 1] * (1 - 1e-15)))
         key = (first, mult)
         if key not in done:
-            done[key] = _solve_modes(chain, omega, mult, points, normalize, rng)
+            if chain.state == "planar_bending":
+                done[key] = _solve_modes(chain, omega, mult, points, normalize, rng)
+            else:
+                from flexdyn.analysis.modes_frames import solve_modes_general
+
+                done[key] = solve_modes_general(chain, omega, mult, points, normalize, rng,
+                                                ModeShape)
         shapes = done[key]
         out.append(_with_number(shapes[min(number - 1 - first, mult - 1)], number))
     return ModeShapes(modes=tuple(out), frequencies=frequencies, model_name=chain.name)
 
 
 def _with_number(shape, number):
-    return ModeShape(number=number, omega=shape.omega, x=shape.x, element=shape.element,
-                     w=shape.w, psi=shape.psi, M=shape.M, V=shape.V,
-                     rayleigh_omega=shape.rayleigh_omega, normalization=shape.normalization)
+    from dataclasses import replace
+
+    return replace(shape, number=number)
 
 
 def _phase(el, omega):

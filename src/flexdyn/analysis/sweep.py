@@ -22,7 +22,8 @@ import numpy as np
 
 from flexdyn.errors import InputError
 
-__all__ = ["parse_param", "set_path", "run_sweep", "Sweep", "track"]
+__all__ = ["parse_param", "set_path", "run_sweep", "Sweep", "track", "frequency_sweep",
+           "FrequencySweep"]
 
 _TOKEN = re.compile(r"([A-Za-z_][A-Za-z_0-9]*)|\[(\d+)\]|\.")
 
@@ -257,3 +258,40 @@ def run_sweep(model, *, path, values, region, workers=None, scheduler=None,
                  winding_numbers=tuple(int(r[1]) for r in results),
                  loci=track([e[e.imag >= 0] if len(e) else e for e in eig]),
                  region=tuple(region), model_name=name)
+
+
+@dataclass(frozen=True)
+class FrequencySweep:
+    """Certified natural frequencies (the lowest ``count``) at every parameter value."""
+
+    path: str
+    values: np.ndarray
+    omega: np.ndarray          # (n_values, count)
+    model_name: str = "model"
+
+    def to_dict(self) -> dict:
+        return {"path": self.path, "values": self.values.tolist(), "omega": self.omega.tolist()}
+
+    def plot(self, **kw):
+        from flexdyn.plotting import tmm as P
+
+        return P.frequency_sweep(self, **kw)
+
+
+def frequency_sweep(model, *, path, values, count) -> FrequencySweep:
+    """Natural frequencies against a parameter (undamped chains), certified at each value."""
+    from flexdyn.analysis.frequencies import natural_frequencies
+    from flexdyn.io.yamlio import load_yaml
+    from flexdyn.model.files import chain_from_dict
+
+    if isinstance(model, (str, Path)):
+        source, data = str(model), load_yaml(model)
+    else:
+        source, data = "<model>", model
+    values = np.asarray(values, dtype=float)
+    rows, name = [], "model"
+    for v in values:
+        chain = chain_from_dict(set_path(data, path, float(v)), source=source)
+        name = chain.name
+        rows.append(natural_frequencies(chain, count=count).omega)
+    return FrequencySweep(path=path, values=values, omega=np.array(rows), model_name=name)

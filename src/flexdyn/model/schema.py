@@ -231,8 +231,16 @@ class ImpulseJob(_Strict):
 
 class SweepJob(_Strict):
     param: str                  # PATH=START:STOP:N
-    region: str
+    region: str | None = None   # eigenvalues in this region ...
+    count: Annotated[int, Field(gt=0, le=1000, strict=True)] | None = None  # ... or frequencies
     label: str | None = None
+
+    @model_validator(mode="after")
+    def _one(self):
+        if (self.region is None) == (self.count is None):
+            raise ValueError("give exactly one of 'region' (eigenvalues) and 'count' "
+                             "(natural frequencies)")
+        return self
 
 
 class AnalysesSpec(_Strict):

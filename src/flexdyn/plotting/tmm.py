@@ -177,3 +177,57 @@ def fft_samples(resp, *, title=None, max_points=4096):
         a.grid(True, alpha=0.3)
     fig.tight_layout()
     return fig
+
+
+def deformed_arm(shapes, *, title=None, scale=None):
+    """Each mode drawn as the deformed arm: the x-z plane for planar frames, 3-D for
+    spatial chains (undeformed in grey)."""
+    plt = pyplot()
+    modes = list(shapes)
+    spatial = modes[0].state_names and "v" in modes[0].state_names
+    n = len(modes)
+    cols = min(n, 3)
+    rows = int(np.ceil(n / cols))
+    fig = plt.figure(figsize=(4.2 * cols, 3.8 * rows))
+    for i, m in enumerate(modes, start=1):
+        P, D = m.position, m.displacement
+        span = float(np.max(np.ptp(P, axis=0))) or 1.0
+        k = scale if scale is not None else 0.2 * span / (np.max(np.linalg.norm(D, axis=1)) or 1)
+        if spatial:
+            ax = fig.add_subplot(rows, cols, i, projection="3d")
+            ax.plot(P[:, 0], P[:, 1], P[:, 2], color="0.7", lw=1.0)
+            Q = P + k * D
+            ax.plot(Q[:, 0], Q[:, 1], Q[:, 2], lw=1.6)
+            ax.set_xlabel("x")
+            ax.set_ylabel("y")
+            ax.set_zlabel("z")
+        else:
+            ax = fig.add_subplot(rows, cols, i)
+            ax.plot(P[:, 0], P[:, 2], color="0.7", lw=1.0)
+            Q = P + k * D
+            ax.plot(Q[:, 0], Q[:, 2], lw=1.6)
+            ax.set_xlabel("x [m]")
+            ax.set_ylabel("z [m]")
+            ax.set_aspect("equal", adjustable="datalim")
+            ax.grid(True, alpha=0.3)
+        ax.set_title(f"mode {m.number}: {m.omega / (2 * np.pi):.4g} Hz", fontsize=9)
+    fig.suptitle(title or f"{shapes.model_name}: mode shapes (deformed arm)", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def frequency_sweep(fs, *, title=None, hz=True):
+    """Natural frequencies against the swept parameter (one line per mode)."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    k = 1 / (2 * np.pi) if hz else 1.0
+    for j in range(fs.omega.shape[1]):
+        ax.plot(fs.values, fs.omega[:, j] * k, "o-", ms=3, lw=1.1, label=f"mode {j + 1}")
+    ax.set_xlabel(fs.path)
+    ax.set_ylabel(f"natural frequency [{'Hz' if hz else 'rad/s'}]")
+    ax.set_yscale("log")
+    ax.set_title(title or f"{fs.model_name}: certified natural frequencies", fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    return fig
