@@ -61,12 +61,14 @@ _CH_M_C = _coef(lambda k: 2.0 / factorial(4 * k + 2))                           
 
 
 _SERIES = np.stack([_DELTA, _CS_P_SC, _S_S, _SH_P_S, _CH_M_C, _SC_M_CS, _SH_M_S])
-_POWERS = np.arange(_NTERMS)
 
 
 def _series_all(mu):
     """All seven power series at once: ``_SERIES @ [mu^0 .. mu^9]``."""
-    P = mu[None, :] ** _POWERS[:, None]
+    P = np.empty((_NTERMS,) + mu.shape, dtype=mu.dtype)
+    P[0] = 1.0
+    for k in range(1, _NTERMS):
+        np.multiply(P[k - 1], mu, out=P[k])
     return _SERIES @ P
 
 
