@@ -120,3 +120,29 @@ def test_angle_needs_a_frame_state():
         natural_frequencies(Chain([Beam(length=1.0, EI=1.0, mass_per_length=1.0),
                                    Angle(angle_deg=90.0), LINK], left="clamped",
                                   right="free"), count=2)
+
+
+@pytest.mark.parametrize("state,field,flag,factors", [
+    ("planar_frame", "EA", "axially_rigid", (1e2, 1e3)),
+    ("spatial", "GJ", "torsionally_rigid", (1e2, 1e3)),
+])
+def test_rigid_options_are_the_stiff_limit(state, field, flag, factors):
+    """An axially (torsionally) rigid member is the limit EA (GJ) -> infinity: the error of
+    the stiff models falls like 1/factor, so Richardson extrapolation of two of them agrees
+    with the rigid option far better than either (stated simplification, exact kinematics)."""
+    from dataclasses import replace
+
+    link = Beam.from_section(length=0.8, section=Rectangle(width=0.02, height=0.012),
+                             material=MAT)
+    arm = lambda b: [b, Angle(angle_deg=90.0), PointMass(mass=0.3, inertia=1e-4), b]  # noqa
+    if state == "spatial":
+        arm = lambda b: [b, Angle(angle_deg=90.0, axis="z"), PointMass(mass=0.3, inertia=1e-4),  # noqa
+                         b]
+    f = lambda b: natural_frequencies(Chain(arm(b), left="clamped", right="free",  # noqa
+                                            state=state), count=5).omega
+    rigid = f(replace(link, **{flag: True}))
+    a, b = (f(replace(link, **{field: getattr(link, field) * k})) for k in factors)
+    extrap = (factors[1] * b - factors[0] * a) / (factors[1] - factors[0])
+    err_b = np.max(np.abs(b / rigid - 1))
+    assert np.max(np.abs(extrap / rigid - 1)) < 0.05 * err_b
+    assert err_b < 1e-2

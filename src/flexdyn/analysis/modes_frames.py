@@ -174,14 +174,17 @@ def _energies(chain, quad, after, vec):
             kga = getattr(el, "kGA", math.inf)
             shear = (1 / kga) if math.isfinite(kga) else 0.0
             rI = getattr(el, "rotary_inertia_per_length", 0.0) or 0.0
+            cax = 0.0 if el.axially_rigid else 1.0 / el.EA
+            ctor = 0.0 if (K.name == "spatial" and el.torsionally_rigid) else \
+                (1.0 / el.GJ if K.name == "spatial" else 0.0)
             if K.name == "planar_frame":
-                fU = f[:, 0] ** 2 / el.EA + f[:, 1] ** 2 * shear + f[:, 2] ** 2 / el.EI
+                fU = f[:, 0] ** 2 * cax + f[:, 1] ** 2 * shear + f[:, 2] ** 2 / el.EI
                 fT = el.mass_per_length * (u[:, 0] ** 2 + u[:, 1] ** 2) + rI * u[:, 2] ** 2
             else:
                 rz = getattr(el, "rotary_inertia_per_length_z", None)
                 rz = rI if rz is None else rz
-                fU = (f[:, 0] ** 2 / el.EA + (f[:, 1] ** 2 + f[:, 2] ** 2) * shear
-                      + f[:, 3] ** 2 / el.GJ + f[:, 4] ** 2 / el.EI
+                fU = (f[:, 0] ** 2 * cax + (f[:, 1] ** 2 + f[:, 2] ** 2) * shear
+                      + f[:, 3] ** 2 * ctor + f[:, 4] ** 2 / el.EI
                       + f[:, 5] ** 2 / (el.EI_z or el.EI))
                 fT = (el.mass_per_length * np.sum(u[:, 0:3] ** 2, axis=1)
                       + el.polar_inertia_per_length * u[:, 3] ** 2 + rI * u[:, 4] ** 2

@@ -81,6 +81,28 @@ def _stiffness_to_transfer(D, d):
     return T
 
 
+def _kind_transfer(member, lap, kind):
+    """Transfer matrix of a member in a frame or spatial chain, ``[u; f]`` order."""
+    rigid = member.rigid_dofs(kind)
+    if not rigid:
+        return _stiffness_to_transfer(member.kind_stiffness(lap, kind), kind.d)
+    from flexdyn.model.frames import partial_member
+
+    d = kind.d
+    D, _, elastic, P = partial_member(member, lap, kind, rigid, count=False)
+    TE = _stiffness_to_transfer(D, len(elastic))
+    e = len(elastic)
+    T = np.zeros((lap.n, 2 * d, 2 * d), dtype=np.result_type(TE, P))
+    idx = elastic + [d + i for i in elastic]
+    T[:, np.ix_(idx, idx)[0], np.ix_(idx, idx)[1]] = TE
+    for i in rigid:
+        T[:, i, i] = 1.0
+        T[:, d + i, d + i] = 1.0
+        T[:, d + i, i] = P[:, i, i]       # f_b = f_a + (inertia) u
+    del e
+    return T
+
+
 def _kind(kind):
     from flexdyn.tmm.kinds import kind_of
 
@@ -163,8 +185,25 @@ class Member(Element):
     def dynamic_stiffness(self, lap: Laplace, *, count: bool = False):  # pragma: no cover
         raise NotImplementedError
 
+    def rigid_dofs(self, kind):
+        """Local DOFs carried rigidly (axially / torsionally rigid members), none by default."""
+        out = []
+        if kind.name != "planar_bending":
+            if getattr(self, "axially_rigid", False):
+                out.append(0)
+            if kind.name == "spatial" and getattr(self, "torsionally_rigid", False):
+                out.append(3)
+        return out
+
     def sweep(self, state, lap):
-        if state.count is not None:
+        rigid = self.rigid_dofs(state.kind)
+        if rigid:
+            from flexdyn.model.frames import partial_member
+
+            D, J0, elastic, P = partial_member(self, lap, state.kind, rigid,
+                                               count=state.count is not None)
+            state.member_partial(D, elastic, J0, P)
+        elif state.count is not None:
             D, J0 = self.kind_stiffness(lap, state.kind, count=True)
             state.member(D, J0)
         else:
@@ -218,6 +257,8 @@ class Beam(Member):
     GJ: float | None = None
     EI_z: float | None = None
     polar_inertia_per_length: float | None = None
+    axially_rigid: bool = False
+    torsionally_rigid: bool = False
 
     def __post_init__(self):
         _check(self.length, "length", positive=True)
@@ -261,7 +302,7 @@ class Beam(Member):
 
     def transfer(self, lap, kind=None):
         if _kind(kind).name != "planar_bending":
-            return _stiffness_to_transfer(self.kind_stiffness(lap, kind), _kind(kind).d)
+            return _kind_transfer(self, lap, _kind(kind))
         EI, mass = self._terms(lap)
         return timoshenko_transfer(EI=EI, kGA=np.inf, mass_term=mass,
                                    rhoI_s2=np.zeros_like(mass), length=self.length)
@@ -306,6 +347,8 @@ class TimoshenkoBeam(Member):
     EI_z: float | None = None
     rotary_inertia_per_length_z: float | None = None
     polar_inertia_per_length: float | None = None
+    axially_rigid: bool = False
+    torsionally_rigid: bool = False
 
     def __post_init__(self):
         _check(self.length, "length", positive=True)
@@ -346,7 +389,7 @@ class TimoshenkoBeam(Member):
 
     def transfer(self, lap, kind=None):
         if _kind(kind).name != "planar_bending":
-            return _stiffness_to_transfer(self.kind_stiffness(lap, kind), _kind(kind).d)
+            return _kind_transfer(self, lap, _kind(kind))
         EI, kGA, mass, rot = self._terms(lap)
         return timoshenko_transfer(EI=EI, kGA=kGA, mass_term=mass, rhoI_s2=rot,
                                    length=self.length)

@@ -36,7 +36,8 @@ def element_from_spec(spec) -> E.Element:
     """Build the element object for one validated element spec."""
     t = spec.type
     if t in ("beam", "timoshenko_beam"):
-        damping = dict(kelvin_voigt=spec.kelvin_voigt, damping_per_length=spec.damping_per_length)
+        damping = dict(kelvin_voigt=spec.kelvin_voigt, damping_per_length=spec.damping_per_length,
+                       axially_rigid=spec.axially_rigid, torsionally_rigid=spec.torsionally_rigid)
         extra = {k: getattr(spec, k) for k in ("EA", "GJ", "EI_z", "polar_inertia_per_length")
                  if getattr(spec, k) is not None}
         if t == "timoshenko_beam" and spec.rotary_inertia_per_length_z is not None:

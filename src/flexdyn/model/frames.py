@@ -19,7 +19,7 @@ from flexdyn.tmm.rod import rod_clamped_count, rod_dynamic_stiffness
 from flexdyn.tmm.small import zeros
 from flexdyn.tmm.uniform import timoshenko_dynamic_stiffness
 
-__all__ = ["member_blocks", "rotation_matrix"]
+__all__ = ["member_blocks", "partial_member", "rotation_matrix"]
 
 
 def _need(member, name):
@@ -54,14 +54,20 @@ def _rod(member, lap, stiff, rho, count):
     return D, J
 
 
-def member_blocks(member, lap, kind, count):
-    """Dynamic stiffness (n, 2d, 2d) and clamped count of a straight member in ``kind``."""
+def member_blocks(member, lap, kind, count, rigid=()):
+    """Dynamic stiffness (n, 2d, 2d) and clamped count of a straight member in ``kind``.
+
+    DOFs in ``rigid`` (0: axial, 3: torsion) get no block (their stiffness is infinite;
+    see :func:`partial_member`)."""
     d = kind.d
     n = lap.n
-    EA = _need(member, "EA")
+    EA = _need(member, "EA") if 0 not in rigid else 1.0
     Db, Jb = _bending(member, lap, member.EI, getattr(member, "rotary_inertia_per_length", 0.0),
                       count)
     Da, Ja = _rod(member, lap, EA, member.mass_per_length, count)
+    if 0 in rigid:
+        Da = np.zeros_like(Da)
+        Ja = 0 if count else None
     D = zeros((n, 2 * d, 2 * d), np.result_type(Db, Da))
     J = (Jb + Ja) if count else None
     if kind.name == "planar_frame":
@@ -71,7 +77,7 @@ def member_blocks(member, lap, kind, count):
         D[:, np.ix_(ia, ia)[0], np.ix_(ia, ia)[1]] = Da
         return D, J
     # spatial: x-z bending on (w, psi = -ty), x-y bending on (v, tz), axial u, torsion tx
-    GJ = _need(member, "GJ")
+    GJ = _need(member, "GJ") if 3 not in rigid else 1.0
     rhoIp = getattr(member, "polar_inertia_per_length", None)
     if rhoIp is None:
         rhoIp = (getattr(member, "rotary_inertia_per_length", 0.0) or 0.0) + \
@@ -85,6 +91,9 @@ def member_blocks(member, lap, kind, count):
         rz = getattr(member, "rotary_inertia_per_length", 0.0)
     Dz, Jz = _bending(member, lap, EIz, rz, count)
     Dt, Jt = _rod(member, lap, GJ, rhoIp, count)
+    if 3 in rigid:
+        Dt = np.zeros_like(Dt)
+        Jt = 0 if count else None
     S = np.array([1.0, -1.0, 1.0, -1.0])
     ixz = [2, 4, 8, 10]
     ixy = [1, 5, 7, 11]
@@ -107,3 +116,25 @@ def rotation_matrix(axis, angle):
     else:
         raise ModelError(f"axis must be x, y or z (got {axis!r})", field="axis")
     return rot.T
+
+
+def partial_member(member, lap, kind, rigid, *, count):
+    """Elastic sub-stiffness, its count, the elastic DOFs and the rigid part's inertia.
+
+    An axially (torsionally) rigid member carries ``u`` (``tx``) unchanged from end to
+    end; its whole mass (polar inertia) moves with it: ``P = s^2 rhoA L`` on ``u``
+    (``s^2 rhoIp L`` on ``tx``).
+    """
+    d = kind.d
+    D, J = member_blocks(member, lap, kind, count, rigid=tuple(rigid))
+    elastic = [i for i in range(d) if i not in rigid]
+    idx = elastic + [d + i for i in elastic]
+    DE = D[:, np.ix_(idx, idx)[0], np.ix_(idx, idx)[1]]
+    P = np.zeros((lap.n, d, d), dtype=np.result_type(D, lap.dtype))
+    for i in rigid:
+        if i == 0:
+            P[:, 0, 0] = member.mass_per_length * member.length * lap.s2
+        else:
+            rho = getattr(member, "polar_inertia_per_length", None) or 0.0
+            P[:, 3, 3] = rho * member.length * lap.s2
+    return DE, J, elastic, P

@@ -59,6 +59,8 @@ class _BeamBase(_Strict):
     GJ: Pos | None = None
     EI_z: Pos | None = None
     polar_inertia_per_length: Pos | None = None
+    axially_rigid: bool = False
+    torsionally_rigid: bool = False
     section: SectionSpec | None = None
     material: MaterialSpec | None = None
     kelvin_voigt: NonNeg = 0.0

@@ -327,6 +327,45 @@ class SweepState:
                 q = mul(Pi, rhs)
         return out
 
+    def member_partial(self, D, elastic, J0=None, P_rigid=None):
+        """A member whose DOFs ``elastic`` deform (dynamic stiffness ``D`` over them at both
+        ends, (n, 2e, 2e)) while the others are carried rigidly (``u_b = u_a`` there, e.g.
+        an axially rigid member), with the rigid part's inertia ``P_rigid`` (n, d, d)."""
+        elastic = list(elastic)
+        e = len(elastic)
+        rigid = [i for i in range(self.d) if i not in elastic]
+        if P_rigid is not None:
+            self.add_point(P_rigid)
+        self.add_count(J0)
+        Daa, Dab, Dbb = D[:, :e, :e], D[:, :e, e:], D[:, e:, e:]
+        if not self.lap.real:
+            dab = np.linalg.det(Dab) if e != 2 else det2(Dab)
+            adab = np.abs(dab)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                self.pole_logdet = self.pole_logdet + np.log(adab)
+                self.pole_phase = self.pole_phase * np.where(adab > 0, dab / np.where(
+                    adab > 0, adab, 1.0), 0.0)
+        nq = self.nq
+        n = self.K.shape[0]
+        GE = self.G[elastic]
+        K = zeros((n, nq + e, nq + e), np.result_type(self.K, D))
+        K[:, :nq, :nq] = self.K + cmul(GE.T, Daa, GE)
+        K[:, :nq, nq:] = cmul(GE.T, Dab)
+        K[:, nq:, :nq] = tr(K[:, :nq, nq:])
+        K[:, nq:, nq:] = Dbb
+        self.K = K
+        if self.r is not None:
+            r = zeros((n, nq + e, self.r.shape[2]), self.r.dtype)
+            r[:, :nq] = self.r
+            self.r = r
+        G = np.zeros((self.d, nq + e))
+        G[rigid, :nq] = self.G[rigid]
+        G[elastic, nq:] = np.eye(e)
+        self.G = G
+        if self.ops is not None:
+            self.ops.append(("X", nq))
+        self._reduce()
+
     def finish(self, boundary: str):
         """Apply the right boundary and eliminate what remains (count, logdet final)."""
         for c in self.kind.boundary_rows(boundary):
