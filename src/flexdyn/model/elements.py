@@ -42,9 +42,21 @@ def _check(value, name, *, positive=False, nonneg=False):
         raise ModelError(f"must be >= 0 (got {value!r})", field=name)
 
 
+def _check_member(m):
+    """Checks shared by the beam classes (positive length, stiffness, mass; damping >= 0;
+    optional frame and spatial properties positive when given)."""
+    _check(m.length, "length", positive=True)
+    _check(m.EI, "EI", positive=True)
+    _check(m.mass_per_length, "mass_per_length", positive=True)
+    _check(m.kelvin_voigt, "kelvin_voigt", nonneg=True)
+    _check(m.damping_per_length, "damping_per_length", nonneg=True)
+    _check_optional(m, ("EA", "GJ", "EI_z", "rotary_inertia_per_length_z",
+                        "polar_inertia_per_length"))
+
+
 def _check_optional(obj, names):
     for name in names:
-        v = getattr(obj, name)
+        v = getattr(obj, name, None)
         if v is not None:
             _check(v, name, positive=True)
 
@@ -261,12 +273,7 @@ class Beam(Member):
     torsionally_rigid: bool = False
 
     def __post_init__(self):
-        _check(self.length, "length", positive=True)
-        _check(self.EI, "EI", positive=True)
-        _check(self.mass_per_length, "mass_per_length", positive=True)
-        _check(self.kelvin_voigt, "kelvin_voigt", nonneg=True)
-        _check(self.damping_per_length, "damping_per_length", nonneg=True)
-        _check_optional(self, ("EA", "GJ", "EI_z", "polar_inertia_per_length"))
+        _check_member(self)
 
     @classmethod
     def from_section(cls, *, length: float, section: Section, material: Material, **kw):
@@ -351,15 +358,9 @@ class TimoshenkoBeam(Member):
     torsionally_rigid: bool = False
 
     def __post_init__(self):
-        _check(self.length, "length", positive=True)
-        _check(self.EI, "EI", positive=True)
         _check(self.kGA, "kGA", positive=True)
-        _check(self.mass_per_length, "mass_per_length", positive=True)
         _check(self.rotary_inertia_per_length, "rotary_inertia_per_length", nonneg=True)
-        _check(self.kelvin_voigt, "kelvin_voigt", nonneg=True)
-        _check(self.damping_per_length, "damping_per_length", nonneg=True)
-        _check_optional(self, ("EA", "GJ", "EI_z", "rotary_inertia_per_length_z",
-                               "polar_inertia_per_length"))
+        _check_member(self)
 
     @classmethod
     def from_section(cls, *, length: float, section: Section, material: Material, **kw):

@@ -81,6 +81,18 @@ def doublings_needed(*, EI, kGA, mass_abs_max, rhoI_abs_max, length, count):
         K += 1
 
 
+def _pieces(EI, kGA, mass_term, rhoI_s2, length, count):
+    """Doublings ``K``, piece length ``h`` and the piece's dimensionless parameters."""
+    K = doublings_needed(EI=np.min(np.abs(EI)), kGA=np.min(np.abs(kGA)),
+                         mass_abs_max=_amax(mass_term), rhoI_abs_max=_amax(rhoI_s2),
+                         length=length, count=count)
+    h = length / 2.0**K
+    alpha = mass_term * h**4 / EI
+    beta = rhoI_s2 * h**2 / EI
+    phi = (EI / (np.asarray(kGA) * h**2)) * np.ones_like(alpha)
+    return K, h, alpha, beta, phi
+
+
 def _series_coefficients(sigma0, sigma1):
     """``c0..c3`` of ``exp(A) = c0 I + c1 A + c2 A^2 + c3 A^3`` given ``A^4 = s1 A^2 + s0 I``."""
     a0 = np.ones_like(sigma0)
@@ -208,13 +220,7 @@ def timoshenko_dynamic_stiffness(*, EI, kGA, mass_term, rhoI_s2, length, count=F
                 else:
                     D[idx] = out
             return (D, J0) if count else D
-    K = doublings_needed(EI=np.min(np.abs(EI)), kGA=np.min(np.abs(kGA)),
-                         mass_abs_max=_amax(mass_term), rhoI_abs_max=_amax(rhoI_s2),
-                         length=length, count=count)
-    h = length / 2.0**K
-    alpha = mass_term * h**4 / EI
-    beta = rhoI_s2 * h**2 / EI
-    phi = (EI / (np.asarray(kGA) * h**2)) * np.ones_like(alpha)
+    K, h, alpha, beta, phi = _pieces(EI, kGA, mass_term, rhoI_s2, length, count)
     D = stiffness_from_transfer(_piece_transfer(alpha, beta, phi))
     J0 = np.zeros(mass_term.shape, dtype=np.int64) if count else None
     for _ in range(K):
@@ -240,13 +246,7 @@ def timoshenko_transfer(*, EI, kGA, mass_term, rhoI_s2, length):
     mass_term = np.asarray(mass_term)
     rhoI_s2 = np.broadcast_to(np.asarray(rhoI_s2), mass_term.shape)
     EI = np.asarray(EI)
-    K = doublings_needed(EI=np.min(np.abs(EI)), kGA=np.min(np.abs(kGA)),
-                         mass_abs_max=_amax(mass_term), rhoI_abs_max=_amax(rhoI_s2),
-                         length=length, count=False)
-    h = length / 2.0**K
-    alpha = mass_term * h**4 / EI
-    beta = rhoI_s2 * h**2 / EI
-    phi = (EI / (np.asarray(kGA) * h**2)) * np.ones_like(alpha)
+    K, h, alpha, beta, phi = _pieces(EI, kGA, mass_term, rhoI_s2, length, False)
     T = _piece_transfer(alpha, beta, phi)
     for _ in range(K):
         T = mul(T, T)
