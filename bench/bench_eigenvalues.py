@@ -31,9 +31,12 @@ def cases():
                  TimoshenkoBeam(length=0.4, EI=8.0, kGA=500.0, mass_per_length=0.8,
                                 rotary_inertia_per_length=0.001, damping_per_length=0.3)],
                 left="pinned", right="free")
-    return [("Kelvin-Voigt cantilever", kv, (-100.0, 1.0, 0.5, 130.0)),
-            ("two-joint controlled arm", arm, (-60.0, 1.0, 0.5, 150.0)),
-            ("Book arm r = 0.04 (9 el.)", book.chain(0.04), (-400.0, 10.0, 0.5, 3000.0))]
+    # (name, chain, region, run the peer): cxroots needed 206 s and 502 s on the first two
+    # (December 2026) and had not finished the Book arm after an hour (a RootError while
+    # subdividing), so the peer runs on the first two only
+    return [("Kelvin-Voigt cantilever", kv, (-100.0, 1.0, 0.5, 130.0), True),
+            ("two-joint controlled arm", arm, (-60.0, 1.0, 0.5, 150.0), True),
+            ("Book arm r = 0.04 (9 el.)", book.chain(0.04), (-400.0, 10.0, 0.5, 3000.0), False)]
 
 
 def run_cxroots(chain, region):
@@ -69,14 +72,17 @@ def main():
     print("Box search: certified eigenvalues, flexdyn vs cxroots")
     print(f"{'case':28s} {'method':9s} {'time [s]':>9s} {'evals':>9s} {'roots':>6s} "
           f"{'max |diff|/|s|':>14s} {'time ratio':>10s}")
-    for name, chain, region in cases():
+    import sys
+
+    skip_peer = "--no-peer" in sys.argv
+    for name, chain, region, peer in cases():
         eigenvalues(chain, region=region)              # warm caches
         t = time.perf_counter()
         ev = eigenvalues(chain, region=region)
         t_fd = time.perf_counter() - t
         print(f"{name:28s} {'flexdyn':9s} {t_fd:9.3f} {ev.evaluations:9d} {len(ev.values):6d} "
               f"{'':>14s} {1.0:10.2f}")
-        if have:
+        if have and peer and not skip_peer:
             try:
                 t_cx, n_cx, r_cx = run_cxroots(chain, region)
                 diff = max((np.min(np.abs(r_cx - v)) / abs(v) for v in ev.values),
