@@ -80,6 +80,8 @@ class SlewSolution:
     def state(self, t) -> np.ndarray:
         """States at times ``t`` in ``[0, t_f]`` from the collocation polynomials -> ``(n, len(t))``."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
+        if hasattr(self.raw, "state_at"):  # exact shooting: propagate from the left node
+            return self.raw.state_at(t)
         idx, s = self._locate(t)
         d = self.raw.tables.degree
         L = self.raw.tables.basis(s)  # (len(t), d+1)

@@ -21,7 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from flexdyn.errors import ConvergenceError, InfeasibleError
-from flexdyn.slew.collocation import transcribe_and_solve
+from flexdyn.errors import InputError
+from flexdyn.slew.collocation import transcribe_and_solve as _collocation_solve
+from flexdyn.slew.shooting import shoot_and_solve
 from flexdyn.slew.mesh import Mesh
 from flexdyn.slew.problem import SlewProblem
 from flexdyn.slew.refine import control_arcs, split_intervals, structure_mesh
@@ -77,6 +79,8 @@ class Collocation:
     max_iter: int = 3000
     refine_max_iter: int = 300
     verbose: bool = False
+    transcription: str = "auto"
+    path_samples: tuple = (0.5,)
 
 
 def check_consistency(problem: SlewProblem) -> None:
@@ -148,6 +152,7 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
     """
     method = method or Collocation()
     check_consistency(problem)
+    transcribe_and_solve = _transcriber(problem, method)
     t0 = _time.perf_counter()
     m = problem.n_controls
     kw = dict(tol=method.tol, max_iter=method.max_iter, verbose=method.verbose)
@@ -245,6 +250,25 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
         solution.status = "verification-failed"
     solution.solve_time = _time.perf_counter() - t0
     return solution
+
+
+def _transcriber(problem: SlewProblem, method: Collocation):
+    """The NLP builder: exact shooting for linear dynamics (``"auto"``), else collocation."""
+    kind = method.transcription
+    if kind not in ("auto", "shooting", "collocation"):
+        raise InputError("expected 'auto', 'shooting' or 'collocation'", item="method",
+                         field="transcription")
+    linear = problem.dynamics.linear is not None and not problem.nonlinear_path
+    if kind == "shooting" and not linear:
+        raise InputError("exact shooting needs linear dynamics without nonlinear path "
+                         "constraints", item="method", field="transcription")
+    if kind == "collocation" or not linear:
+        return _collocation_solve
+
+    def shooting(prob, *, mesh, degree=None, **kw):
+        return shoot_and_solve(prob, mesh=mesh, samples=method.path_samples, **kw)
+
+    return shooting
 
 
 def _budget(history) -> float:

@@ -1,0 +1,310 @@
+r"""Exact-discretization multiple shooting for linear slew problems.
+
+For :math:`\dot x = A x + B u` with a control held constant on each interval of
+length :math:`h_i`, the state at the end of the interval is exact:
+
+.. math::
+
+    x_{i+1} = \Phi(h_i)\, x_i + \Gamma(h_i)\, u_i, \qquad
+    \begin{bmatrix}\Phi(h) & \Gamma(h)\\ 0 & I\end{bmatrix}
+    = \exp\left(\begin{bmatrix}A & B\\ 0 & 0\end{bmatrix} h\right)
+
+(Van Loan 1978). The defects :math:`x_{i+1} - \Phi x_i - \Gamma u_i` are linear in
+the node states and controls; only the interval lengths :math:`h_i = T_k \phi_i`
+(phase durations :math:`T_k`, the switching times) enter nonlinearly, through a few
+distinct exponentials: one per distinct ``(phase, fraction)`` pair, not one per
+interval. The exponential is an SX expression of the scalar ``h`` (Taylor series of
+degree 18 with scaling and squaring, :math:`\|A_{aug} h/2^s\|_1 \le 1` at four times
+the guessed length, truncation below 1e-17 there), built separately for each
+connected block of ``A`` (modal models are block diagonal, so the exponentials are
+2x2 plus the inputs), so IPOPT gets exact first and second derivatives.
+
+Path constraints are imposed at the nodes and at ``samples`` fractions inside each
+interval, :math:`x(t_i + \theta h_i) = \Phi(\theta h_i) x_i + \Gamma(\theta h_i) u_i`
+(exact too), so the trajectory between nodes is constrained where it bulges.
+
+Costates: with CasADi's Lagrangian :math:`J + \mu^T g`, stationarity in
+:math:`x_i` gives :math:`\mu_{i-1} = \Phi(h_i)^T \mu_i`, the exact adjoint
+:math:`\lambda(t_i) = \Phi^T\lambda(t_{i+1})`; stationarity in :math:`T_k` gives
+:math:`w_t + \sum_i \phi_i \lambda_{i+1}^T f(x_{i+1}, u_i) = 0` with
+:math:`\lambda(t_{i+1}) = -\mu_i`, so :math:`H = \lambda^T f` equals
+:math:`-w_t` on minimum-time problems (reported at the interval ends).
+"""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass
+
+import numpy as np
+
+from flexdyn.errors import ConvergenceError, InfeasibleError
+from flexdyn.slew.collocation import _INFEASIBLE_STATUSES, TranscriptionResult
+from flexdyn.slew.mesh import Mesh, RadauTables
+from flexdyn.slew.problem import SlewProblem
+
+__all__ = ["ShootingResult", "shoot_and_solve", "exponential_function", "blocks_of"]
+
+_TAYLOR = 18
+# implicit Euler ("Radau degree 1"): one point per interval, at its end
+_NODE_TABLE = RadauTables(degree=1, tau=np.array([0.0, 1.0]), C=np.array([[-1.0, -1.0], [1.0, 1.0]]),
+                          b=np.array([1.0]))
+
+
+def blocks_of(A: np.ndarray) -> list[np.ndarray]:
+    """Index sets of the connected blocks of ``A`` (``i ~ j`` when ``A_ij`` or ``A_ji`` != 0)."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    S = (np.abs(A) > 0) | (np.abs(A.T) > 0)
+    k, lab = connected_components(csr_matrix(S), directed=False)
+    return [np.nonzero(lab == c)[0] for c in range(k)]
+
+
+def exponential_function(A: np.ndarray, B: np.ndarray, *, h_max: float):
+    r"""SX ``Function('zoh', [h], [Phi, Gamma])`` of the exact zero-order hold (module docstring).
+
+    Parameters
+    ----------
+    A, B : ndarray
+        ``(n, n)`` and ``(n, m)``.
+    h_max : float
+        Largest step for which the series is sized (accuracy degrades slowly beyond).
+    """
+    import casadi as ca
+
+    n, m = B.shape
+    h = ca.SX.sym("h")
+    Phi = ca.SX(n, n)
+    Gam = ca.SX(n, m)
+    for idx in blocks_of(A):
+        nb = idx.size
+        aug = np.zeros((nb + m, nb + m))
+        aug[:nb, :nb] = A[np.ix_(idx, idx)]
+        aug[:nb, nb:] = B[idx]
+        if not np.any(aug):
+            E = ca.SX.eye(nb + m)
+        else:
+            norm = float(np.max(np.sum(np.abs(aug), axis=0))) * max(h_max, 1e-12)
+            s = max(0, int(np.ceil(np.log2(max(norm, 1e-300)))))
+            M = ca.sparsify(ca.DM(aug / 2.0 ** s)) * h
+            I = ca.SX.eye(nb + m)
+            E = I
+            for k in range(_TAYLOR, 0, -1):  # Horner: I + M/1 (I + M/2 (I + ...))
+                E = I + ca.mtimes(M, E) / k
+            for _ in range(s):
+                E = ca.mtimes(E, E)
+        Phi[idx.tolist(), idx.tolist()] = E[:nb, :nb]
+        Gam[idx.tolist(), :] = E[:nb, nb:]
+    return ca.Function("zoh", [h], [Phi, Gam])
+
+
+@dataclass(eq=False)
+class ShootingResult(TranscriptionResult):
+    """:class:`TranscriptionResult` of a shooting solve: ``X`` at the nodes, states between
+    nodes by exact propagation (:meth:`state_at`)."""
+
+    def state_at(self, t) -> np.ndarray:
+        """Exact states at times ``t`` (propagated from the left node) -> ``(n, len(t))``."""
+        lin = self.problem.dynamics
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        nodes = self.t_nodes
+        tc = np.clip(t, 0.0, nodes[-1])
+        idx = np.clip(np.searchsorted(nodes, tc, side="right") - 1, 0, len(nodes) - 2)
+        out = np.empty((self.X.shape[0], t.size))
+        for i in np.unique(idx):
+            sel = np.nonzero(idx == i)[0]
+            for j in sel:
+                dt = tc[j] - nodes[i]
+                if dt <= 0:
+                    out[:, j] = self.X[:, i]
+                else:
+                    Ad, Bd = lin.step(dt)
+                    out[:, j] = Ad @ self.X[:, i] + Bd @ self.U[:, i]
+        return out
+
+
+def _groups(mesh: Mesh, samples):
+    """Distinct ``(phase, fraction)`` pairs -> list of (phase, fraction, interval indices)."""
+    out = {}
+    i = 0
+    for k, p in enumerate(mesh.phases):
+        for f in p.fractions:
+            key = (k, round(float(f), 14))
+            out.setdefault(key, []).append(i)
+            i += 1
+    return [(k, f, np.array(ii)) for (k, f), ii in out.items()]
+
+
+def shoot_and_solve(problem: SlewProblem, *, mesh: Mesh, guess=None, tol: float = 1e-10,
+                    max_iter: int = 3000, ipopt_options: dict | None = None,
+                    verbose: bool = False, wall_time: float | None = None,
+                    samples=(0.5,)) -> ShootingResult:
+    """Build the exact-discretization NLP for ``mesh`` and solve it with IPOPT.
+
+    Parameters
+    ----------
+    problem : SlewProblem
+        With :class:`~flexdyn.slew.dynamics.LinearDynamics` (``dynamics.linear``).
+    mesh : Mesh
+    guess : callable, optional
+        ``guess(t_nodes, t_mid) -> (X, U)`` (states at the nodes, controls at midpoints).
+    samples : sequence of float
+        Fractions in ``(0, 1)`` of each interval where path constraints are also imposed.
+
+    Raises
+    ------
+    InfeasibleError, ConvergenceError
+        As :func:`flexdyn.slew.collocation.transcribe_and_solve`.
+    """
+    import casadi as ca
+
+    A, B = problem.dynamics.linear
+    n, m = problem.n_states, problem.n_controls
+    N = mesh.n_intervals
+    n_ph = len(mesh.phases)
+    durations0 = np.array([p.duration_guess for p in mesh.phases], dtype=float)
+    h0 = mesh.interval_lengths(durations0)
+    zoh = exponential_function(A, B, h_max=4.0 * float(np.max(h0)))
+
+    Xs = ca.MX.sym("X", n, N + 1)
+    Us = ca.MX.sym("U", m, N)
+    Ts = ca.MX.sym("T", n_ph)
+    w = ca.vertcat(ca.vec(Xs), ca.vec(Us), Ts)
+    groups = _groups(mesh, samples)
+
+    g, lbg, ubg, blocks = [], [], [], []
+
+    def add(name, expr, lo, hi, kind):
+        expr = ca.vec(expr)
+        k = expr.numel()
+        start = sum(e.numel() for e in g)
+        g.append(expr)
+        lbg.append(np.broadcast_to(np.asarray(lo, dtype=float).ravel(), (k,)).copy())
+        ubg.append(np.broadcast_to(np.asarray(hi, dtype=float).ravel(), (k,)).copy())
+        blocks.append((name, kind, start, start + k))
+
+    # defects, in interval order (so the multipliers read back as (n, N))
+    Xnext = [None] * N
+    inner = []  # (theta, interval indices, states at t_i + theta h_i)
+    for k, f, ii in groups:
+        h = Ts[k] * f
+        Phi, Gam = zoh(h)
+        cols = ca.horzcat(*[Xs[:, int(i)] for i in ii]) if ii.size > 1 else Xs[:, int(ii[0])]
+        ucol = ca.horzcat(*[Us[:, int(i)] for i in ii]) if ii.size > 1 else Us[:, int(ii[0])]
+        nxt = ca.mtimes(Phi, cols) + ca.mtimes(Gam, ucol)
+        for c, i in enumerate(ii):
+            Xnext[int(i)] = nxt[:, c]
+        if problem.path:
+            for th in samples:
+                Pt, Gt = zoh(h * th)
+                inner.append((th, ii, ca.mtimes(Pt, cols) + ca.mtimes(Gt, ucol)))
+    defect = Xs[:, 1:] - ca.horzcat(*Xnext)
+    add("dynamics (exact zero-order hold)", defect, 0.0, 0.0, "defect")
+
+    for c in problem.initial:
+        add(c.name, ca.mtimes(ca.DM(c.G), Xs[:, 0]), c.lower, c.upper, "initial")
+    for c in problem.final:
+        add(c.name, ca.mtimes(ca.DM(c.G), Xs[:, N]), c.lower, c.upper, "final")
+    for c in problem.path:
+        add(c.name, ca.mtimes(ca.DM(c.G), Xs), np.tile(c.lower, N + 1), np.tile(c.upper, N + 1),
+            "path")
+        for th, ii, Xin in inner:
+            add(c.name, ca.mtimes(ca.DM(c.G), Xin), np.tile(c.lower, ii.size),
+                np.tile(c.upper, ii.size), "path")
+    for c in problem.nonlinear_path:  # pragma: no cover - linear problems only
+        raise ValueError("nonlinear path constraints need the collocation transcription")
+    add("final time", ca.sum1(Ts), problem.time.lower, problem.time.upper, "time")
+
+    frac = np.concatenate([p.fractions for p in mesh.phases])
+    phase_of = mesh.interval_phase()
+    sel = np.zeros((n_ph, N))
+    sel[phase_of, np.arange(N)] = frac
+    hrow = ca.mtimes(Ts.T, ca.DM(sel))
+    ob = problem.objective
+    J = ob.time * ca.sum1(Ts)
+    if ob.effort > 0:
+        J = J + ob.effort * ca.sum2(hrow * ca.sum1(Us ** 2))
+
+    lbx = np.full(w.numel(), -np.inf)
+    ubx = np.full(w.numel(), np.inf)
+    off = n * (N + 1)
+    ulo, uhi = problem.control_lower, problem.control_upper
+    for i in range(N):
+        modes = mesh.phases[phase_of[i]].modes
+        for k in range(m):
+            idx = off + i * m + k
+            if modes[k] == "lower":
+                lbx[idx] = ubx[idx] = ulo[k]
+            elif modes[k] == "upper":
+                lbx[idx] = ubx[idx] = uhi[k]
+            else:
+                lbx[idx], ubx[idx] = ulo[k], uhi[k]
+    lbx[off + m * N:] = 0.0
+
+    tn0 = np.concatenate([[0.0], np.cumsum(h0)])
+    tmid = tn0[:-1] + 0.5 * h0
+    if guess is not None:
+        X0, U0 = guess(tn0, tmid)
+    else:
+        xa = problem.endpoint_guess("initial")
+        xb = problem.endpoint_guess("final")
+        s = tn0 / max(tn0[-1], 1e-12)
+        X0 = xa[:, None] * (1 - s) + xb[:, None] * s
+        U0 = np.zeros((m, N))
+    U0 = np.clip(np.asarray(U0, float), lbx[off: off + m * N].reshape(N, m).T,
+                 ubx[off: off + m * N].reshape(N, m).T)
+    x0 = np.concatenate([np.asarray(X0, float).ravel(order="F"), U0.ravel(order="F"), durations0])
+
+    opts = {"ipopt.print_level": 5 if verbose else 0, "print_time": False,
+            "ipopt.sb": "yes", "ipopt.tol": tol, "ipopt.max_iter": max_iter,
+            "ipopt.bound_relax_factor": 0.0, "ipopt.mu_strategy": "adaptive",
+            "ipopt.acceptable_tol": max(tol * 100, 1e-8), "ipopt.acceptable_iter": 10}
+    if wall_time is not None:
+        opts["ipopt.max_wall_time"] = float(wall_time)
+    for key, val in (ipopt_options or {}).items():
+        opts[key if "." in key else f"ipopt.{key}"] = val
+    G = ca.vertcat(*g)
+    solver = ca.nlpsol("slew_zoh", "ipopt", {"x": w, "f": J, "g": G}, opts)
+    lb_all, ub_all = np.concatenate(lbg), np.concatenate(ubg)
+    t_start = _time.perf_counter()
+    res = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lb_all, ubg=ub_all)
+    elapsed = _time.perf_counter() - t_start
+    stats = solver.stats()
+    status = str(stats.get("return_status", "unknown"))
+    wopt = np.asarray(res["x"]).ravel()
+    X = wopt[:off].reshape(N + 1, n).T
+    U = wopt[off: off + m * N].reshape(N, m).T
+    T = wopt[off + m * N:]
+    lam = np.asarray(res["lam_g"]).ravel()
+    gval = np.asarray(res["g"]).ravel()
+    _, _, a, b = blocks[0]
+    mu = lam[a:b].reshape(N, n).T
+    costates = (-mu)[:, :, None]
+    hh = mesh.interval_lengths(T)
+    tn = np.concatenate([[0.0], np.cumsum(hh)])
+    result = ShootingResult(
+        problem=problem, mesh=mesh, tables=_NODE_TABLE, X=X, U=U, durations=T, h=hh,
+        t_points=tn, costates=costates, status=status,
+        success=bool(stats.get("success", False)) or status == "Solved_To_Acceptable_Level",
+        iterations=int(stats.get("iter_count", -1)), solve_time=elapsed,
+        objective=float(res["f"]), blocks=blocks)
+    if not result.success:
+        viol = np.maximum(np.maximum(lb_all - gval, gval - ub_all), 0.0)
+        worst, worst_v = None, 0.0
+        for name, kind, a, b in blocks:
+            v = float(np.max(viol[a:b])) if b > a else 0.0
+            if v > worst_v:
+                worst, worst_v = (name, kind), v
+        if status in _INFEASIBLE_STATUSES:
+            where = f"'{worst[0]}' ({worst[1]}) violated by {worst_v:.3g}" if worst else \
+                "no single constraint stands out"
+            raise InfeasibleError(
+                f"problem '{problem.name}' has no feasible solution: IPOPT {status}; "
+                f"most violated constraint: {where}",
+                advice="check that the bounds can reach the target (control/state "
+                       "bounds, final-time limits) and that constraints do not contradict")
+        raise ConvergenceError(f"IPOPT stopped with {status} after {result.iterations} "
+                               f"iterations on problem '{problem.name}'",
+                               advice="give a better final-time guess or more intervals")
+    return result
