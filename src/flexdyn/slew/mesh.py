@@ -22,11 +22,18 @@ MODES = ("free", "lower", "upper")
 
 @dataclass(frozen=True, eq=False)
 class Phase:
-    """One phase: ``fractions`` (sum 1) of a free duration, controls' ``modes``."""
+    """One phase: ``fractions`` (sum 1) of a free duration, controls' ``modes``.
+
+    ``boundary`` lists path-constraint rows held at a bound on the whole phase (a
+    boundary arc found by :mod:`flexdyn.slew.arcs`): the shooting transcription imposes
+    them as equalities at the phase's nodes and their derivatives of order below the
+    constraint's relative degree at its entry node (tangency).
+    """
 
     fractions: np.ndarray
     modes: tuple[str, ...]
     duration_guess: float
+    boundary: tuple = ()  # ((path index, row, value), ...) held on this phase (boundary arc)
 
     def __post_init__(self):
         f = np.asarray(self.fractions, dtype=float).ravel()
@@ -67,7 +74,9 @@ class Mesh:
 
     def describe(self) -> list[dict]:
         """Plain description (for reports)."""
-        return [{"intervals": p.intervals, "modes": list(p.modes)} for p in self.phases]
+        return [{"intervals": p.intervals, "modes": list(p.modes),
+                 **({"boundary": [list(b[:2]) for b in p.boundary]} if p.boundary else {})}
+                for p in self.phases]
 
 
 @dataclass(frozen=True, eq=False)

@@ -141,5 +141,5 @@ def split_intervals(mesh: Mesh, bad: np.ndarray, *, parts: int = 4) -> Mesh:
         for f in p.fractions:
             fr.extend([f / parts] * parts if bad[i] else [f])
             i += 1
-        phases.append(Phase(np.array(fr), p.modes, p.duration_guess))
+        phases.append(Phase(np.array(fr), p.modes, p.duration_guess, p.boundary))
     return Mesh(tuple(phases))

@@ -37,6 +37,7 @@ class SlewSolution:
     status: str = "optimal"
     verification: object = None
     solve_time: float = 0.0
+    convergence: dict | None = None
 
     # -- basic quantities -------------------------------------------------------------
     @property
@@ -156,6 +157,7 @@ class SlewSolution:
         return {"problem": self.problem.name, "t_final": self.t_final, "status": self.status,
                 "objective": self.objective, "solve_time": self.solve_time,
                 "verification": self.verification.as_dict() if self.verification else None,
+                "convergence": self.convergence,
                 "mesh": {"intervals": int(self.raw.U.shape[1]),
                          "degree": self.raw.tables.degree,
                          "phases": len(self.raw.mesh.phases)},

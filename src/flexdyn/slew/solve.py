@@ -23,6 +23,7 @@ import numpy as np
 from flexdyn.errors import ConvergenceError, InfeasibleError
 from flexdyn.errors import InputError
 from flexdyn.slew.collocation import transcribe_and_solve as _collocation_solve
+from flexdyn.slew.arcs import convergence_check, refine_structure
 from flexdyn.slew.shooting import shoot_and_solve
 from flexdyn.slew.mesh import Mesh
 from flexdyn.slew.problem import SlewProblem
@@ -81,6 +82,9 @@ class Collocation:
     verbose: bool = False
     transcription: str = "auto"
     path_samples: tuple = (0.5,)
+    convergence_rounds: int = 2
+    convergence_tol: float = 1e-9
+    optimal_tol: float = 1e-7
 
 
 def check_consistency(problem: SlewProblem) -> None:
@@ -153,6 +157,7 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
     method = method or Collocation()
     check_consistency(problem)
     transcribe_and_solve = _transcriber(problem, method)
+    shooting = transcribe_and_solve is not _collocation_solve
     t0 = _time.perf_counter()
     m = problem.n_controls
     kw = dict(tol=method.tol, max_iter=method.max_iter, verbose=method.verbose)
@@ -179,40 +184,16 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
             except (ConvergenceError, InfeasibleError):
                 break
             history.append(_history(raw, f"mesh refinement at control jumps {rnd + 1}"))
-        best = raw
         nref = method.refine_intervals or method.intervals
-        signature = None
-        for rnd in range(method.max_rounds):
-            arcs = [control_arcs(U_k=raw.U[k], lo=problem.control_lower[k],
-                                 hi=problem.control_upper[k], t_nodes=raw.t_nodes)
-                    for k in range(m)]
-            new_mesh = structure_mesh(arcs_per_control=arcs, t_final=raw.t_final,
-                                      intervals=nref)
-            if new_mesh is None:
-                break
-            sig = tuple(p.modes for p in new_mesh.phases)
-            if sig == signature:
-                refined = True
-                break
-            signature = sig
-            try:
-                raw_new = transcribe_and_solve(problem, mesh=new_mesh, degree=method.refine_degree,
-                                               guess=_guess_from(raw),
-                                               **dict(kw, max_iter=method.refine_max_iter,
-                                                        wall_time=_budget(history)))
-            except (ConvergenceError, InfeasibleError):
-                break
-            history.append(_history(raw_new, f"switch-time refinement {rnd + 1}"))
-            raw = raw_new
-            if raw.objective <= best.objective * (1 + 1e-9):
-                best = raw
-            else:  # the structure read from the mesh did not improve: stop refining
-                break
+        if shooting:
+            raw, refined = refine_structure(
+                problem, raw, solve_nlp=transcribe_and_solve, guess_from=_guess_from,
+                history=history, record=_history, rounds=method.max_rounds, intervals=nref,
+                kw=dict(kw, max_iter=method.refine_max_iter,
+                        wall_time=max(1.0, 1.5 * max(h["time"] for h in history))))
         else:
-            refined = True
-        if best.objective < raw.objective * (1 - 1e-9):
-            raw = best  # a later structure was worse: keep the best verified candidate
-            refined = False
+            raw, refined = _collocation_structure(problem, raw, method, transcribe_and_solve,
+                                                  history, kw, nref)
     solution = SlewSolution(raw=raw, history=history)
     ver = verify(solution)
     # mesh refinement for path violations between nodes / final-condition error; path
@@ -240,14 +221,30 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
         raw = raw_new
         solution = SlewSolution(raw=raw, history=history)
         ver = verify(solution)
+    convergence = None
+    if shooting and method.refine and method.convergence_rounds > 0:
+        raw_c, convergence = convergence_check(
+            design, raw, solve_nlp=transcribe_and_solve, guess_from=_guess_from,
+            history=history, record=_history, rounds=method.convergence_rounds,
+            tol=method.convergence_tol,
+            where=None if refined else (lambda r: _jump_intervals(r, problem)),
+            kw=dict(kw, max_iter=method.refine_max_iter, wall_time=_budget(history)))
+        raw_c.problem = problem
+        sol_c = SlewSolution(raw=raw_c, history=history)
+        ver_c = verify(sol_c)
+        if ver_c.passed(max(method.verify_tol, 1e-6)) or not ver.passed(max(method.verify_tol, 1e-6)):
+            raw, solution, ver = raw_c, sol_c, ver_c
     solution.verification = ver
+    solution.convergence = convergence
     ok = ver.passed(max(method.verify_tol, 1e-6))
-    if ok and (refined or problem.time.fixed or not method.refine):
-        solution.status = "optimal"
-    elif ok:
-        solution.status = "optimal-unrefined"
-    else:
+    if not ok:
         solution.status = "verification-failed"
+    elif not (refined or problem.time.fixed or not method.refine):
+        solution.status = "optimal-unrefined"
+    elif convergence is not None and convergence["change_rel"] > method.optimal_tol:
+        solution.status = "optimal-unconverged"
+    else:
+        solution.status = "optimal"
     solution.solve_time = _time.perf_counter() - t0
     return solution
 
@@ -269,6 +266,47 @@ def _transcriber(problem: SlewProblem, method: Collocation):
         return shoot_and_solve(prob, mesh=mesh, samples=method.path_samples, **kw)
 
     return shooting
+
+
+def _collocation_structure(problem, raw, method, transcribe_and_solve, history, kw, nref):
+    """Switch-time refinement of the collocation transcription (reads the arcs, re-solves)."""
+    m = problem.n_controls
+    refined = False
+    best = raw
+    signature = None
+    for rnd in range(method.max_rounds):
+        arcs = [control_arcs(U_k=raw.U[k], lo=problem.control_lower[k],
+                             hi=problem.control_upper[k], t_nodes=raw.t_nodes)
+                for k in range(m)]
+        new_mesh = structure_mesh(arcs_per_control=arcs, t_final=raw.t_final,
+                                  intervals=nref)
+        if new_mesh is None:
+            break
+        sig = tuple(p.modes for p in new_mesh.phases)
+        if sig == signature:
+            refined = True
+            break
+        signature = sig
+        try:
+            raw_new = transcribe_and_solve(problem, mesh=new_mesh, degree=method.refine_degree,
+                                           guess=_guess_from(raw),
+                                           **dict(kw, max_iter=method.refine_max_iter,
+                                                    wall_time=_budget(history)))
+        except (ConvergenceError, InfeasibleError):
+            break
+        history.append(_history(raw_new, f"switch-time refinement {rnd + 1}"))
+        raw = raw_new
+        if raw.objective <= best.objective * (1 + 1e-9):
+            best = raw
+        else:  # the structure read from the mesh did not improve: stop refining
+            break
+    else:
+        refined = True
+    if best.objective < raw.objective * (1 - 1e-9):
+        raw = best  # a later structure was worse: keep the best verified candidate
+        refined = False
+
+    return raw, refined
 
 
 def _budget(history) -> float:
