@@ -173,6 +173,11 @@ class SlewProblem:
     name : str
     plant : VerificationPlant, optional
         Full (e.g. nonlinear) dynamics used by the verification instead of ``dynamics``.
+    control_rate_lower, control_rate_upper : ndarray, shape (m,), optional
+        Bounds on :math:`\dot u` (controls then continuous, piecewise linear; see
+        :mod:`flexdyn.slew.rates`).
+    initial_control, final_control : tuple of float or None, optional
+        Control values at ``t = 0`` / ``t_f`` (``None`` entries free); need rate bounds.
     """
 
     dynamics: object
@@ -186,9 +191,35 @@ class SlewProblem:
     time: TimeSpec = field(default_factory=TimeSpec)
     name: str = "slew"
     plant: VerificationPlant | None = None
+    control_rate_lower: np.ndarray | None = None
+    control_rate_upper: np.ndarray | None = None
+    initial_control: tuple | None = None
+    final_control: tuple | None = None
 
     def __post_init__(self):
         m = self.dynamics.n_controls
+        if self.control_rate_lower is not None or self.control_rate_upper is not None:
+            rl = np.full(m, -np.inf) if self.control_rate_lower is None else self.control_rate_lower
+            ru = np.full(m, np.inf) if self.control_rate_upper is None else self.control_rate_upper
+            rl = _vec(rl, m, name="rate_lower", item="controls")
+            ru = _vec(ru, m, name="rate_upper", item="controls")
+            if np.any(rl > ru):
+                raise InputError("rate lower bound above the upper bound", item="controls",
+                                 field="rate_lower")
+            object.__setattr__(self, "control_rate_lower", rl)
+            object.__setattr__(self, "control_rate_upper", ru)
+        for attr in ("initial_control", "final_control"):
+            v = getattr(self, attr)
+            if v is not None:
+                v = tuple(None if e is None else float(e) for e in np.atleast_1d(
+                    np.asarray(v, dtype=object)))
+                if len(v) != m:
+                    raise InputError(f"expected {m} values, got {len(v)}", item="controls",
+                                     field=attr.split("_")[0])
+                if self.control_rate_lower is None:
+                    raise InputError("initial/final control values need rate bounds",
+                                     item="controls", field=attr.split("_")[0])
+                object.__setattr__(self, attr, v)
         lo = np.full(m, -np.inf) if self.control_lower is None else self.control_lower
         hi = np.full(m, np.inf) if self.control_upper is None else self.control_upper
         lo = _vec(lo, m, name="lower", item="controls")
@@ -202,6 +233,11 @@ class SlewProblem:
             if c.G.shape[1] != n:
                 raise InputError(f"acts on {c.G.shape[1]} states, the dynamics have {n}",
                                  item=c.name, field="G")
+
+    @property
+    def has_rate_bounds(self) -> bool:
+        """Whether control-rate bounds are set (solved by :mod:`flexdyn.slew.rates`)."""
+        return self.control_rate_lower is not None
 
     @property
     def n_states(self) -> int:

@@ -38,6 +38,7 @@ class SlewSolution:
     verification: object = None
     solve_time: float = 0.0
     convergence: dict | None = None
+    original: object = None  # the rate-bounded problem solved in augmented form
 
     # -- basic quantities -------------------------------------------------------------
     @property
@@ -72,11 +73,28 @@ class SlewSolution:
         return idx, s
 
     def control(self, t) -> np.ndarray:
-        """Controls at times ``t`` (shape ``(m, len(t))``), zero after ``t_f``."""
+        """Controls at times ``t`` (shape ``(m, len(t))``), zero after ``t_f``.
+
+        With control-rate bounds (``original`` set) these are the continuous,
+        piecewise-linear controls (states of the augmented problem); the rates are
+        :meth:`control_rate`.
+        """
         t = np.atleast_1d(np.asarray(t, dtype=float))
+        if self.original is not None:
+            n = self.original.n_states
+            u = self.state(np.minimum(t, self.t_final))[n:]
+            return np.where(t[None, :] > self.t_final, 0.0, u)
         idx, _ = self._locate(t)
         u = self.raw.U[:, idx]
         return np.where(t[None, :] > self.t_final, 0.0, u)
+
+    def control_rate(self, t) -> np.ndarray:
+        """Control rates at ``t`` (piecewise constant; rate-bounded problems only)."""
+        if self.original is None:
+            raise ValueError("the problem has no control-rate bounds")
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        idx, _ = self._locate(t)
+        return self.raw.U[:, idx]
 
     def state(self, t) -> np.ndarray:
         """States at times ``t`` in ``[0, t_f]`` from the collocation polynomials -> ``(n, len(t))``."""

@@ -156,6 +156,14 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
     """
     method = method or Collocation()
     check_consistency(problem)
+    if problem.has_rate_bounds:
+        from flexdyn.slew.rates import augment_rates
+
+        t_start = _time.perf_counter()
+        sol = solve(augment_rates(problem), method=method, warm_start=warm_start)
+        sol.original = problem
+        sol.solve_time = _time.perf_counter() - t_start
+        return sol
     transcribe_and_solve = _transcriber(problem, method)
     shooting = transcribe_and_solve is not _collocation_solve
     t0 = _time.perf_counter()

@@ -14,7 +14,9 @@ Accepted form (issue 6; every number checked finite, nothing evaluated)::
 slew model of thesis eq. 3.9, ``coordinates: physical | modal``), ``linear`` (``A``,
 ``B``) or ``builtin`` (``model``: ``dgm_elastic``, ``dgm_linearized``,
 ``dgm_fictitious``, ``dgm_rigid``). Endpoint entries are a list (``null`` entries
-free) or ``{lower: [...], upper: [...]}``; ``terminal_zero_flex: true`` adds the
+free) or ``{lower: [...], upper: [...]}``; ``controls`` may add ``rate_lower``/
+``rate_upper`` (bounds on du/dt) and ``initial``/``final`` control values (need rate
+bounds); ``terminal_zero_flex: true`` adds the
 model's zero-flex conditions. ``time: {guess, lower, upper}`` and ``method:
 {intervals, degree, refine}`` are optional. A validation error becomes ONE line
 naming the file, the item and the field (:class:`~flexdyn.errors.InputError`).
@@ -62,6 +64,10 @@ class BoundSpec(_Strict):
 class ControlsSpec(_Strict):
     lower: list[Num]
     upper: list[Num]
+    rate_lower: list[Num] | None = None
+    rate_upper: list[Num] | None = None
+    initial: Vector | None = None
+    final: Vector | None = None
 
 
 class ObjectiveSpec(_Strict):
@@ -88,6 +94,7 @@ class MethodSpec(_Strict):
     intervals: Annotated[int, Field(ge=4, le=2000)] = 60
     degree: Annotated[int, Field(ge=1, le=9)] = 3
     refine: bool = True
+    transcription: Literal["auto", "shooting", "collocation"] = "auto"
 
 
 class ProblemFile(_Strict):
@@ -208,7 +215,9 @@ def problem_from_dict(data, *, source: str = "<dict>"):
             final += [group_constraint(dyn, on=g, lower=0, upper=0, name=f"zero terminal flex {g}")
                       for g in dyn.flex_groups]
         m = dyn.n_controls
-        for side in ("lower", "upper"):
+        for side in ("lower", "upper", "rate_lower", "rate_upper", "initial", "final"):
+            if getattr(spec.controls, side) is None:
+                continue
             if len(getattr(spec.controls, side)) != m:
                 raise InputError(f"expected {m} values (one per control), got "
                                  f"{len(getattr(spec.controls, side))}", item="controls",
@@ -228,6 +237,10 @@ def problem_from_dict(data, *, source: str = "<dict>"):
         prob = SlewProblem(dynamics=dyn, initial=tuple(initial), final=tuple(final),
                            control_lower=spec.controls.lower, control_upper=spec.controls.upper,
                            path=tuple(path),
+                           control_rate_lower=spec.controls.rate_lower,
+                           control_rate_upper=spec.controls.rate_upper,
+                           initial_control=spec.controls.initial,
+                           final_control=spec.controls.final,
                            objective=Objective(time=spec.objective.time,
                                                effort=spec.objective.effort),
                            time=TimeSpec(guess=t.guess, lower=t.lower,
@@ -236,7 +249,11 @@ def problem_from_dict(data, *, source: str = "<dict>"):
     except InputError as exc:
         raise exc.with_source(source) from None
     mth = spec.method
-    return prob, Collocation(intervals=mth.intervals, degree=mth.degree, refine=mth.refine)
+    if mth.transcription == "shooting" and (prob.dynamics.linear is None or prob.nonlinear_path):
+        raise InputError("exact shooting needs linear dynamics", source=source, item="method",
+                         field="transcription")
+    return prob, Collocation(intervals=mth.intervals, degree=mth.degree, refine=mth.refine,
+                             transcription=mth.transcription)
 
 
 def load_problem(path: str | Path):
