@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["DoubleIntegratorProfile", "double_integrator_time", "two_mass_bang_bang",
+           "jerk_limited_time", "two_mass_deflection_limited",
            "TwoMassSolution"]
 
 
@@ -113,3 +114,64 @@ def two_mass_bang_bang(*, d: float, m1: float = 1.0, m2: float = 1.0, k: float =
     a = a_of(h)
     tau1 = h - a
     return TwoMassSolution(t_final=2 * h, switches=(tau1, h, 2 * h - tau1))
+
+
+def jerk_limited_time(*, d: float, a_max: float, j_max: float) -> float:
+    r"""Minimum rest-to-rest time of :math:`\ddot x = u`, :math:`|u| \le a`, :math:`|\dot u| \le j`, ``u(0) = u(t_f) = 0``.
+
+    Bang-bang rate (jerk) profile. With :math:`r = a/j`: if
+    :math:`d \le 2a^3/j^2` the acceleration limit is never reached and
+    :math:`t_f = (32 d/j)^{1/3}` (switches at :math:`t_f/4, 3t_f/4`); otherwise
+    the acceleration is held for :math:`t_h = (-3r + \sqrt{r^2 + 4d/a})/2` twice and
+    :math:`t_f = 4r + 2t_h` (from :math:`d/2 = a(t_h^2/2 + 3rt_h/2 + r^2)`).
+    """
+    if d <= 0 or a_max <= 0 or j_max <= 0:
+        raise ValueError("d, a_max and j_max must be positive")
+    if d <= 2 * a_max ** 3 / j_max ** 2:
+        return float((32 * d / j_max) ** (1 / 3))
+    r = a_max / j_max
+    th = (-3 * r + np.sqrt(r * r + 4 * d / a_max)) / 2
+    return float(4 * r + 2 * th)
+
+
+def two_mass_deflection_limited(*, d: float, limit: float, guess, m1: float = 1.0,
+                                m2: float = 1.0, k: float = 1.0, u_max: float = 1.0):
+    r"""Junction equations of the two-mass rest-to-rest move with :math:`|x_1 - x_2| \le L`.
+
+    Arc structure (bang, bang, boundary, bang, bang, boundary, bang, bang):
+    ``[+u, -u, +u_b, -u, +u, -u_b, +u, -u]`` with the boundary-arc control
+    :math:`u_b = k(1 + m_1/m_2) L` that holds :math:`x_1 - x_2 = \pm L`. Eight
+    durations solve eight equations by Newton (exact matrix-exponential propagation):
+    tangential entry :math:`x_1 - x_2 = L`, :math:`\dot x_1 - \dot x_2 = 0` at the end
+    of the second arc, the same at :math:`-L` at the end of the fifth, and the final
+    rest state at ``d``. Independent of any NLP transcription; ``guess`` (8 durations)
+    selects the root. Returns the durations (``t_f`` is their sum).
+    """
+    from scipy.optimize import fsolve
+
+    from flexdyn.slew.dynamics import mck_dynamics
+
+    dyn = mck_dynamics(M=np.diag([m1, m2]), C=np.zeros((2, 2)), K=[[k, -k], [-k, k]],
+                       B=[[1.0], [0.0]])
+    ub = k * (1 + m1 / m2) * limit
+    levels = [u_max, -u_max, ub, -u_max, u_max, -ub, u_max, -u_max]
+
+    def run(tau):
+        x = np.zeros(4)
+        out = []
+        for h, u in zip(tau, levels):
+            Ad, Bd = dyn.step(float(h))
+            x = Ad @ x + Bd @ np.array([u])
+            out.append(x.copy())
+        return out
+
+    def eqs(tau):
+        s = run(np.abs(tau))
+        return [s[1][0] - s[1][1] - limit, s[1][2] - s[1][3],
+                s[4][0] - s[4][1] + limit, s[4][2] - s[4][3],
+                s[7][0] - d, s[7][1] - d, s[7][2], s[7][3]]
+
+    tau, info, ier, msg = fsolve(eqs, np.asarray(guess, float), xtol=1e-14, full_output=True)
+    if ier != 1 or np.max(np.abs(eqs(tau))) > 1e-10:  # pragma: no cover
+        raise ValueError(f"junction equations not solved: {msg}")
+    return np.abs(tau)

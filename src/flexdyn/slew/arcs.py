@@ -81,11 +81,11 @@ def _structured_mesh(problem, raw, *, intervals: int, max_phases: int = 64):
             # interior arcs keep (at least) the fine mesh's resolution: a free run may hide
             # quick switches that a coarse phase could not represent
             a, b = t, t + p.duration_guess
-            k_fine = int(np.sum((tn[1:] > a + 1e-12) & (tn[:-1] < b - 1e-12)))
-            if k_fine > p.intervals:
-                fr = np.ones(k_fine)
             if problem.path and fr.size >= 2:
                 bnd = boundary_rows(problem, raw, a, b)
+            k_fine = int(np.sum((tn[1:] > a + 1e-12) & (tn[:-1] < b - 1e-12)))
+            if not bnd and k_fine > p.intervals:  # boundary arcs are held: coarse is enough
+                fr = np.ones(k_fine)
         phases.append(Phase(fr, p.modes, p.duration_guess, bnd))
         t += p.duration_guess
     return Mesh(tuple(phases))

@@ -157,7 +157,7 @@ class VerificationPlant:
 
 @dataclass(frozen=True, eq=False)
 class SlewProblem:
-    """A minimum-time (plus effort) slew problem.
+    r"""A minimum-time (plus effort) slew problem.
 
     Parameters
     ----------
