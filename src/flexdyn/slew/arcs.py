@@ -165,19 +165,25 @@ def refine_structure(problem, raw, *, solve_nlp, guess_from, history, record, ro
 
 
 def convergence_check(problem, raw, *, solve_nlp, guess_from, history, record, kw: dict,
-                      rounds: int = 2, tol: float = 1e-9, where=None):
+                      rounds: int = 2, tol: float = 1e-9, where=None,
+                      extra_rounds: int = 0, budget: float = 0.0):
     """Split intervals in two and re-solve until ``t_f`` changes by < ``tol`` (relative).
 
     ``where(raw) -> bool array`` selects the intervals to split (default: all; the
     solver passes the intervals next to control jumps for unstructured meshes, where
-    the discretization error of a bang-bang control sits).
+    the discretization error of a bang-bang control sits). Up to ``extra_rounds``
+    more rounds run while the check has taken less than ``budget`` seconds (smooth,
+    effort-weighted controls converge as :math:`O(h^2)` and need them).
 
     Returns ``(raw, info)`` with ``info = {"t_final": [...], "change_rel": float,
     "converged": bool}``; the finest solve is returned (each is exactly propagated).
     """
     seq = [raw.t_final]
     change = np.inf
-    for rnd in range(rounds):
+    t_begin = _time.perf_counter()
+    for rnd in range(rounds + extra_rounds):
+        if rnd >= rounds and _time.perf_counter() - t_begin > budget:
+            break  # the extra rounds only while the check stays cheap
         sel = np.ones(raw.mesh.n_intervals, dtype=bool) if where is None else where(raw)
         if not np.any(sel):
             sel[:] = True

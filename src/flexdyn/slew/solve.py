@@ -64,6 +64,19 @@ class Collocation:
     max_iter : int
         IPOPT iteration limit (first solve); ``refine_max_iter`` for refinement solves
         (a refinement that does not converge is discarded).
+    transcription : {"auto", "shooting", "collocation"}
+        ``"auto"``: exact-discretization shooting (:mod:`flexdyn.slew.shooting`) for
+        linear dynamics, Radau collocation otherwise.
+    path_samples : tuple of float
+        Shooting: fractions of each interval where path constraints are also imposed.
+    convergence_rounds, convergence_tol, convergence_budget : int, float, float
+        Shooting: interval-halving rounds of the convergence check
+        (:func:`flexdyn.slew.arcs.convergence_check`), its stopping tolerance on the
+        relative change of ``t_f``, and the seconds within which up to three more
+        rounds may run.
+    optimal_tol : float
+        Status ``"optimal"`` needs the last observed relative change of ``t_f`` below
+        this; otherwise ``"optimal-unconverged"`` (the change is in ``convergence``).
     """
 
     intervals: int = 60
@@ -85,6 +98,7 @@ class Collocation:
     convergence_rounds: int = 2
     convergence_tol: float = 1e-9
     optimal_tol: float = 1e-7
+    convergence_budget: float = 2.0
 
 
 def check_consistency(problem: SlewProblem) -> None:
@@ -236,6 +250,7 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
             history=history, record=_history, rounds=method.convergence_rounds,
             tol=method.convergence_tol,
             where=None if refined else (lambda r: _jump_intervals(r, problem)),
+            extra_rounds=3, budget=method.convergence_budget,
             kw=dict(kw, max_iter=method.refine_max_iter, wall_time=_budget(history)))
         raw_c.problem = problem
         sol_c = SlewSolution(raw=raw_c, history=history)
