@@ -29,6 +29,20 @@ def test_p1_equals_rigid_azimuth_closed_form():
     _check_verified(sol)
 
 
+def test_p4_zero_terminal_flex_converges():
+    # exact shooting + arc structure: every solve is an exactly propagated control, so
+    # t_f is an upper bound of the optimum; halving every interval must not move it
+    sol = solve(problem("P4"))
+    _check_verified(sol)
+    assert sol.status == "optimal"
+    assert sol.convergence["change_rel"] < 1e-7
+    assert sol.t_final <= TABLE1["P4"].t_final * 1.01
+    # necessary conditions: H = lambda^T f constant (= -1) and bang arcs obey sign(sigma)
+    v = sol.verification
+    assert v.hamiltonian_spread_rel < 1e-6 and abs(v.hamiltonian_mean + 1) < 1e-6
+    assert v.switching_consistency == 1.0
+
+
 def test_p11_fictitious_torque_design_verified_on_nonlinear_dgm_and_equals_p8():
     s11 = solve(problem("P11"))
     assert s11.verification.plant.startswith("nonlinear DGM")
