@@ -1,7 +1,9 @@
 """Benchmark of flexdyn.slew: each Table 1 / Table 2 case and the analytic peers.
 
 Prints: case, solve time, t_f, verification error (max of relative final-condition
-error and path violation), baseline name and value, ratio t_f / baseline. The
+error and path violation), the relative change of t_f in the last interval-halving
+round of the convergence check (shooting only), baseline name and value, ratio
+t_f / baseline, status. The
 baseline is the thesis' value (Table 1/2 as corrected in wojdakowski-cases.md), the
 closed form for the analytic cases, and python-control's ``control.optimal``
 (bisection on the horizon, piecewise-constant inputs) as a peer.
@@ -17,10 +19,10 @@ import time
 import numpy as np
 
 
-def _row(case, secs, tf, err, base_name, base):
+def _row(case, secs, tf, err, base_name, base, conv=float("nan"), status=""):
     ratio = tf / base if base else float("nan")
-    print(f"{case:<26} {secs:8.2f} {tf:12.6f} {err:10.1e}  {base_name:<26} {base:10.5f} {ratio:8.5f}",
-          flush=True)
+    print(f"{case:<26} {secs:8.2f} {tf:14.9f} {err:10.1e} {conv:10.1e}  {base_name:<26} "
+          f"{base:10.5f} {ratio:8.5f}  {status}", flush=True)
 
 
 def _ours(problem):
@@ -30,6 +32,7 @@ def _ours(problem):
     sol = solve(problem)
     secs = time.perf_counter() - t0
     v = sol.verification
+    sol.bench_conv = (sol.convergence or {}).get("change_rel", float("nan"))
     return sol, secs, max(v.final_error_rel, v.path_violation_rel)
 
 
@@ -66,22 +69,32 @@ def main(argv=None):
     from flexdyn.slew import LinearConstraint, LinearDynamics, SlewProblem, TimeSpec, mck_dynamics
     from flexdyn.slew.analytic import two_mass_bang_bang
 
-    print(f"{'case':<26} {'solve s':>8} {'t_f':>12} {'verif err':>10}  {'baseline':<26} "
-          f"{'value':>10} {'ratio':>8}")
+    print(f"{'case':<26} {'solve s':>8} {'t_f':>14} {'verif err':>10} {'halving':>10}  "
+          f"{'baseline':<26} {'value':>10} {'ratio':>8}  status")
     # analytic cases
     di = SlewProblem(dynamics=LinearDynamics(A=[[0, 1], [0, 0]], B=[[0], [1]]),
                      initial=(LinearConstraint("initial", np.eye(2), 0, 0),),
                      final=(LinearConstraint("final", np.eye(2), [1, 0], [1, 0]),),
                      control_lower=[-1], control_upper=[1], time=TimeSpec(guess=1.0))
     sol, secs, err = _ours(di)
-    _row("double integrator", secs, sol.t_final, err, "closed form 2 sqrt(D/a)", 2.0)
+    _row("double integrator", secs, sol.t_final, err, "closed form 2 sqrt(D/a)", 2.0,
+         sol.bench_conv, sol.status)
     tm = mck_dynamics(M=np.eye(2), C=np.zeros((2, 2)), K=[[1, -1], [-1, 1]], B=[[1], [0]])
     tmp = SlewProblem(dynamics=tm, initial=(LinearConstraint("initial", np.eye(4), 0, 0),),
                       final=(LinearConstraint("final", np.eye(4), [1, 1, 0, 0], [1, 1, 0, 0]),),
                       control_lower=[-1], control_upper=[1], time=TimeSpec(guess=4.0))
     sol, secs, err = _ours(tmp)
     ref = two_mass_bang_bang(d=1.0).t_final
-    _row("two-mass bang-bang", secs, sol.t_final, err, "switching equations", ref)
+    _row("two-mass bang-bang", secs, sol.t_final, err, "switching equations", ref,
+         sol.bench_conv, sol.status)
+    from flexdyn.slew.analytic import two_mass_deflection_limited
+
+    tml = tmp.with_changes(path=(LinearConstraint("x1-x2", [[1, -1, 0, 0]], -0.3, 0.3),))
+    sol, secs, err = _ours(tml)
+    ref_l = two_mass_deflection_limited(d=1.0, limit=0.3, guess=[0.65, 0.37, 0.73, 0.63,
+                                                                 0.63, 0.73, 0.37, 0.65]).sum()
+    _row("two-mass |x1-x2| <= 0.3", secs, sol.t_final, err, "junction equations", ref_l,
+         sol.bench_conv, sol.status)
     if not args.no_peer:
         for name, A, B, x0, xf, th in (
                 ("double integrator", np.array([[0., 1], [0, 0]]), np.array([[0.], [1]]),
@@ -101,7 +114,7 @@ def main(argv=None):
         sol, secs, err = _ours(problem(name))
         base = (TABLE1.get(name) or TABLE2.get(name) or TABLE2["P11"]).t_final
         label = "thesis" if name != "P8" else "thesis (P11, same problem)"
-        _row(name, secs, sol.t_final, err, label, base)
+        _row(name, secs, sol.t_final, err, label, base, sol.bench_conv, sol.status)
 
 
 if __name__ == "__main__":
