@@ -247,10 +247,12 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
     if shooting and method.refine and method.convergence_rounds > 0:
         raw_c, convergence = convergence_check(
             design, raw, solve_nlp=transcribe_and_solve, guess_from=_guess_from,
-            history=history, record=_history, rounds=method.convergence_rounds,
+            history=history, record=_history,
+            rounds=method.convergence_rounds if refined else 1,
             tol=method.convergence_tol,
             where=None if refined else (lambda r: _jump_intervals(r, problem)),
-            extra_rounds=3, budget=method.convergence_budget,
+            extra_rounds=3 if refined else method.convergence_rounds - 1,
+            budget=method.convergence_budget,
             kw=dict(kw, max_iter=method.refine_max_iter, wall_time=_budget(history)))
         raw_c.problem = problem
         sol_c = SlewSolution(raw=raw_c, history=history)
