@@ -18,7 +18,7 @@ def test_exponential_matches_scipy_expm(seed):
     A[:3, 3:] = A[3:, :3] = 0.0  # two blocks
     B = rng.normal(size=(n, m))
     assert len(blocks_of(A)) == 2
-    f = exponential_function(A, B, h_max=0.5)
+    f = exponential_function(A, B=B, h_max=0.5)
     for h in (1e-3, 0.2, 0.5, 1.3):  # 1.3: beyond the sized range, still accurate
         aug = np.zeros((n + m, n + m))
         aug[:n, :n], aug[:n, n:] = A * h, B * h
@@ -32,11 +32,11 @@ def test_tangency_rows_follow_relative_degree(two_mass):
     dyn = two_mass().dynamics
     A, B = dyn.linear
     # x1 - x2: the force appears in the second derivative -> one tangency row (v1 - v2)
-    rows = tangency_rows(np.array([1.0, -1, 0, 0]), A, B)
+    rows = tangency_rows(np.array([1.0, -1, 0, 0]), A=A, B=B)
     assert len(rows) == 1
     np.testing.assert_allclose(rows[0], [0, 0, 1, -1])
     # v1: the force appears at once -> none
-    assert tangency_rows(np.array([0, 0, 1.0, 0]), A, B) == []
+    assert tangency_rows(np.array([0, 0, 1.0, 0]), A=A, B=B) == []
 
 
 def test_two_mass_deflection_limit_matches_junction_equations(two_mass):

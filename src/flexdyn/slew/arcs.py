@@ -37,7 +37,7 @@ from flexdyn.slew.refine import control_arcs, split_intervals, structure_mesh
 __all__ = ["boundary_rows", "refine_structure", "convergence_check"]
 
 
-def boundary_rows(problem, raw, ta: float, tb: float, *, tol: float = 1e-6,
+def boundary_rows(problem, *, raw, ta: float, tb: float, tol: float = 1e-6,
                   min_nodes: int = 3) -> tuple:
     """Path-constraint rows at a bound at the nodes of ``raw`` inside ``(ta, tb)``.
 
@@ -82,7 +82,7 @@ def _structured_mesh(problem, raw, *, intervals: int, max_phases: int = 64):
             # quick switches that a coarse phase could not represent
             a, b = t, t + p.duration_guess
             if problem.path and fr.size >= 2:
-                bnd = boundary_rows(problem, raw, a, b)
+                bnd = boundary_rows(problem, raw=raw, ta=a, tb=b)
             k_fine = int(np.sum((tn[1:] > a + 1e-12) & (tn[:-1] < b - 1e-12)))
             if not bnd and k_fine > p.intervals:  # boundary arcs are held: coarse is enough
                 fr = np.ones(k_fine)
@@ -107,7 +107,7 @@ def _path_bad(raw, *, tol: float = 5e-7, sub: int = 16) -> np.ndarray:
     return bad
 
 
-def refine_structure(problem, raw, *, solve_nlp, guess_from, history, record, rounds: int,
+def refine_structure(problem, *, raw, solve_nlp, guess_from, history, record, rounds: int,
                      intervals: int, kw: dict, path_rounds: int = 2):
     """Switch-time (arc-structure) refinement, keeping the best verified candidate.
 
@@ -164,7 +164,7 @@ def refine_structure(problem, raw, *, solve_nlp, guess_from, history, record, ro
     return best, refined
 
 
-def convergence_check(problem, raw, *, solve_nlp, guess_from, history, record, kw: dict,
+def convergence_check(problem, *, raw, solve_nlp, guess_from, history, record, kw: dict,
                       rounds: int = 2, tol: float = 1e-9, where=None,
                       extra_rounds: int = 0, budget: float = 0.0):
     """Split intervals in two and re-solve until ``t_f`` changes by < ``tol`` (relative).

@@ -62,7 +62,7 @@ def blocks_of(A: np.ndarray) -> list[np.ndarray]:
     return [np.nonzero(lab == c)[0] for c in range(k)]
 
 
-def exponential_function(A: np.ndarray, B: np.ndarray, *, h_max: float):
+def exponential_function(A: np.ndarray, *, B: np.ndarray, h_max: float):
     r"""SX ``Function('zoh', [h], [Phi, Gamma])`` of the exact zero-order hold (module docstring).
 
     Parameters
@@ -125,7 +125,7 @@ class ShootingResult(TranscriptionResult):
         return out
 
 
-def tangency_rows(c: np.ndarray, A: np.ndarray, B: np.ndarray) -> list[np.ndarray]:
+def tangency_rows(c: np.ndarray, *, A: np.ndarray, B: np.ndarray) -> list[np.ndarray]:
     r"""Rows :math:`c^T A^k`, ``k = 1..p-1``, with ``p`` the relative degree of :math:`c^T x`.
 
     ``p`` is the first ``k`` with :math:`c^T A^{k-1} B \ne 0` (the control appears in
@@ -192,7 +192,7 @@ def shoot_and_solve(problem: SlewProblem, *, mesh: Mesh, guess=None, tol: float 
     n_ph = len(mesh.phases)
     durations0 = np.array([p.duration_guess for p in mesh.phases], dtype=float)
     h0 = mesh.interval_lengths(durations0)
-    zoh = exponential_function(A, B, h_max=4.0 * float(np.max(h0)))
+    zoh = exponential_function(A, B=B, h_max=4.0 * float(np.max(h0)))
 
     Xs = ca.MX.sym("X", n, N + 1)
     Us = ca.MX.sym("U", m, N)
@@ -247,7 +247,7 @@ def shoot_and_solve(problem: SlewProblem, *, mesh: Mesh, guess=None, tol: float 
             nodes = list(range(start, start + p.intervals + 1))
             add(f"{problem.path[ci].name} (boundary arc, row {row})",
                 ca.mtimes(ca.DM(c[None, :]), Xs[:, nodes]), value, value, "path")
-            for deriv, row_k in enumerate(tangency_rows(c, A, B), start=1):
+            for deriv, row_k in enumerate(tangency_rows(c, A=A, B=B), start=1):
                 add(f"{problem.path[ci].name} (boundary-arc entry, derivative {deriv})",
                     ca.mtimes(ca.DM(row_k[None, :]), Xs[:, start]), 0.0, 0.0, "path")
         start += p.intervals

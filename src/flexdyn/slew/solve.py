@@ -209,7 +209,7 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
         nref = method.refine_intervals or method.intervals
         if shooting:
             raw, refined = refine_structure(
-                problem, raw, solve_nlp=transcribe_and_solve, guess_from=_guess_from,
+                problem, raw=raw, solve_nlp=transcribe_and_solve, guess_from=_guess_from,
                 history=history, record=_history, rounds=method.max_rounds, intervals=nref,
                 kw=dict(kw, max_iter=method.refine_max_iter,
                         wall_time=max(1.0, 1.5 * max(h["time"] for h in history))))
@@ -246,7 +246,7 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
     convergence = None
     if shooting and method.refine and method.convergence_rounds > 0:
         raw_c, convergence = convergence_check(
-            design, raw, solve_nlp=transcribe_and_solve, guess_from=_guess_from,
+            design, raw=raw, solve_nlp=transcribe_and_solve, guess_from=_guess_from,
             history=history, record=_history,
             rounds=method.convergence_rounds if refined else 1,
             tol=method.convergence_tol,
