@@ -37,6 +37,8 @@ class SlewSolution:
     status: str = "optimal"
     verification: object = None
     solve_time: float = 0.0
+    convergence: dict | None = None
+    original: object = None  # the rate-bounded problem solved in augmented form
 
     # -- basic quantities -------------------------------------------------------------
     @property
@@ -71,15 +73,34 @@ class SlewSolution:
         return idx, s
 
     def control(self, t) -> np.ndarray:
-        """Controls at times ``t`` (shape ``(m, len(t))``), zero after ``t_f``."""
+        """Controls at times ``t`` (shape ``(m, len(t))``), zero after ``t_f``.
+
+        With control-rate bounds (``original`` set) these are the continuous,
+        piecewise-linear controls (states of the augmented problem); the rates are
+        :meth:`control_rate`.
+        """
         t = np.atleast_1d(np.asarray(t, dtype=float))
+        if self.original is not None:
+            n = self.original.n_states
+            u = self.state(np.minimum(t, self.t_final))[n:]
+            return np.where(t[None, :] > self.t_final, 0.0, u)
         idx, _ = self._locate(t)
         u = self.raw.U[:, idx]
         return np.where(t[None, :] > self.t_final, 0.0, u)
 
+    def control_rate(self, t) -> np.ndarray:
+        """Control rates at ``t`` (piecewise constant; rate-bounded problems only)."""
+        if self.original is None:
+            raise ValueError("the problem has no control-rate bounds")
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        idx, _ = self._locate(t)
+        return self.raw.U[:, idx]
+
     def state(self, t) -> np.ndarray:
         """States at times ``t`` in ``[0, t_f]`` from the collocation polynomials -> ``(n, len(t))``."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
+        if hasattr(self.raw, "state_at"):  # exact shooting: propagate from the left node
+            return self.raw.state_at(t)
         idx, s = self._locate(t)
         d = self.raw.tables.degree
         L = self.raw.tables.basis(s)  # (len(t), d+1)
@@ -154,6 +175,7 @@ class SlewSolution:
         return {"problem": self.problem.name, "t_final": self.t_final, "status": self.status,
                 "objective": self.objective, "solve_time": self.solve_time,
                 "verification": self.verification.as_dict() if self.verification else None,
+                "convergence": self.convergence,
                 "mesh": {"intervals": int(self.raw.U.shape[1]),
                          "degree": self.raw.tables.degree,
                          "phases": len(self.raw.mesh.phases)},

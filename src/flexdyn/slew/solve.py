@@ -21,7 +21,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from flexdyn.errors import ConvergenceError, InfeasibleError
-from flexdyn.slew.collocation import transcribe_and_solve
+from flexdyn.errors import InputError
+from flexdyn.slew.collocation import transcribe_and_solve as _collocation_solve
+from flexdyn.slew.arcs import convergence_check, refine_structure
+from flexdyn.slew.shooting import shoot_and_solve
 from flexdyn.slew.mesh import Mesh
 from flexdyn.slew.problem import SlewProblem
 from flexdyn.slew.refine import control_arcs, split_intervals, structure_mesh
@@ -61,6 +64,19 @@ class Collocation:
     max_iter : int
         IPOPT iteration limit (first solve); ``refine_max_iter`` for refinement solves
         (a refinement that does not converge is discarded).
+    transcription : {"auto", "shooting", "collocation"}
+        ``"auto"``: exact-discretization shooting (:mod:`flexdyn.slew.shooting`) for
+        linear dynamics, Radau collocation otherwise.
+    path_samples : tuple of float
+        Shooting: fractions of each interval where path constraints are also imposed.
+    convergence_rounds, convergence_tol, convergence_budget : int, float, float
+        Shooting: interval-halving rounds of the convergence check
+        (:func:`flexdyn.slew.arcs.convergence_check`), its stopping tolerance on the
+        relative change of ``t_f``, and the seconds within which up to three more
+        rounds may run.
+    optimal_tol : float
+        Status ``"optimal"`` needs the last observed relative change of ``t_f`` below
+        this; otherwise ``"optimal-unconverged"`` (the change is in ``convergence``).
     """
 
     intervals: int = 60
@@ -77,6 +93,12 @@ class Collocation:
     max_iter: int = 3000
     refine_max_iter: int = 300
     verbose: bool = False
+    transcription: str = "auto"
+    path_samples: tuple = (0.5,)
+    convergence_rounds: int = 2
+    convergence_tol: float = 1e-9
+    optimal_tol: float = 1e-7
+    convergence_budget: float = 2.0
 
 
 def check_consistency(problem: SlewProblem) -> None:
@@ -148,6 +170,16 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
     """
     method = method or Collocation()
     check_consistency(problem)
+    if problem.has_rate_bounds:
+        from flexdyn.slew.rates import augment_rates
+
+        t_start = _time.perf_counter()
+        sol = solve(augment_rates(problem), method=method, warm_start=warm_start)
+        sol.original = problem
+        sol.solve_time = _time.perf_counter() - t_start
+        return sol
+    transcribe_and_solve = _transcriber(problem, method)
+    shooting = transcribe_and_solve is not _collocation_solve
     t0 = _time.perf_counter()
     m = problem.n_controls
     kw = dict(tol=method.tol, max_iter=method.max_iter, verbose=method.verbose)
@@ -174,40 +206,16 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
             except (ConvergenceError, InfeasibleError):
                 break
             history.append(_history(raw, f"mesh refinement at control jumps {rnd + 1}"))
-        best = raw
         nref = method.refine_intervals or method.intervals
-        signature = None
-        for rnd in range(method.max_rounds):
-            arcs = [control_arcs(U_k=raw.U[k], lo=problem.control_lower[k],
-                                 hi=problem.control_upper[k], t_nodes=raw.t_nodes)
-                    for k in range(m)]
-            new_mesh = structure_mesh(arcs_per_control=arcs, t_final=raw.t_final,
-                                      intervals=nref)
-            if new_mesh is None:
-                break
-            sig = tuple(p.modes for p in new_mesh.phases)
-            if sig == signature:
-                refined = True
-                break
-            signature = sig
-            try:
-                raw_new = transcribe_and_solve(problem, mesh=new_mesh, degree=method.refine_degree,
-                                               guess=_guess_from(raw),
-                                               **dict(kw, max_iter=method.refine_max_iter,
-                                                        wall_time=_budget(history)))
-            except (ConvergenceError, InfeasibleError):
-                break
-            history.append(_history(raw_new, f"switch-time refinement {rnd + 1}"))
-            raw = raw_new
-            if raw.objective <= best.objective * (1 + 1e-9):
-                best = raw
-            else:  # the structure read from the mesh did not improve: stop refining
-                break
+        if shooting:
+            raw, refined = refine_structure(
+                problem, raw=raw, solve_nlp=transcribe_and_solve, guess_from=_guess_from,
+                history=history, record=_history, rounds=method.max_rounds, intervals=nref,
+                kw=dict(kw, max_iter=method.refine_max_iter,
+                        wall_time=max(1.0, 1.5 * max(h["time"] for h in history))))
         else:
-            refined = True
-        if best.objective < raw.objective * (1 - 1e-9):
-            raw = best  # a later structure was worse: keep the best verified candidate
-            refined = False
+            raw, refined = _collocation_structure(problem, raw, method, transcribe_and_solve,
+                                                  history, kw, nref)
     solution = SlewSolution(raw=raw, history=history)
     ver = verify(solution)
     # mesh refinement for path violations between nodes / final-condition error; path
@@ -235,16 +243,95 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
         raw = raw_new
         solution = SlewSolution(raw=raw, history=history)
         ver = verify(solution)
+    convergence = None
+    if shooting and method.refine and method.convergence_rounds > 0:
+        raw_c, convergence = convergence_check(
+            design, raw=raw, solve_nlp=transcribe_and_solve, guess_from=_guess_from,
+            history=history, record=_history,
+            rounds=method.convergence_rounds if refined else 1,
+            tol=method.convergence_tol,
+            where=None if refined else (lambda r: _jump_intervals(r, problem)),
+            extra_rounds=3 if refined else method.convergence_rounds - 1,
+            budget=method.convergence_budget,
+            kw=dict(kw, max_iter=method.refine_max_iter, wall_time=_budget(history)))
+        raw_c.problem = problem
+        sol_c = SlewSolution(raw=raw_c, history=history)
+        ver_c = verify(sol_c)
+        if ver_c.passed(max(method.verify_tol, 1e-6)) or not ver.passed(max(method.verify_tol, 1e-6)):
+            raw, solution, ver = raw_c, sol_c, ver_c
     solution.verification = ver
+    solution.convergence = convergence
     ok = ver.passed(max(method.verify_tol, 1e-6))
-    if ok and (refined or problem.time.fixed or not method.refine):
-        solution.status = "optimal"
-    elif ok:
-        solution.status = "optimal-unrefined"
-    else:
+    if not ok:
         solution.status = "verification-failed"
+    elif not (refined or problem.time.fixed or not method.refine):
+        solution.status = "optimal-unrefined"
+    elif convergence is not None and convergence["change_rel"] > method.optimal_tol:
+        solution.status = "optimal-unconverged"
+    else:
+        solution.status = "optimal"
     solution.solve_time = _time.perf_counter() - t0
     return solution
+
+
+def _transcriber(problem: SlewProblem, method: Collocation):
+    """The NLP builder: exact shooting for linear dynamics (``"auto"``), else collocation."""
+    kind = method.transcription
+    if kind not in ("auto", "shooting", "collocation"):
+        raise InputError("expected 'auto', 'shooting' or 'collocation'", item="method",
+                         field="transcription")
+    linear = problem.dynamics.linear is not None and not problem.nonlinear_path
+    if kind == "shooting" and not linear:
+        raise InputError("exact shooting needs linear dynamics without nonlinear path "
+                         "constraints", item="method", field="transcription")
+    if kind == "collocation" or not linear:
+        return _collocation_solve
+
+    def shooting(prob, *, mesh, degree=None, **kw):
+        return shoot_and_solve(prob, mesh=mesh, samples=method.path_samples, **kw)
+
+    return shooting
+
+
+def _collocation_structure(problem, raw, method, transcribe_and_solve, history, kw, nref):
+    """Switch-time refinement of the collocation transcription (reads the arcs, re-solves)."""
+    m = problem.n_controls
+    refined = False
+    best = raw
+    signature = None
+    for rnd in range(method.max_rounds):
+        arcs = [control_arcs(U_k=raw.U[k], lo=problem.control_lower[k],
+                             hi=problem.control_upper[k], t_nodes=raw.t_nodes)
+                for k in range(m)]
+        new_mesh = structure_mesh(arcs_per_control=arcs, t_final=raw.t_final,
+                                  intervals=nref)
+        if new_mesh is None:
+            break
+        sig = tuple(p.modes for p in new_mesh.phases)
+        if sig == signature:
+            refined = True
+            break
+        signature = sig
+        try:
+            raw_new = transcribe_and_solve(problem, mesh=new_mesh, degree=method.refine_degree,
+                                           guess=_guess_from(raw),
+                                           **dict(kw, max_iter=method.refine_max_iter,
+                                                    wall_time=_budget(history)))
+        except (ConvergenceError, InfeasibleError):
+            break
+        history.append(_history(raw_new, f"switch-time refinement {rnd + 1}"))
+        raw = raw_new
+        if raw.objective <= best.objective * (1 + 1e-9):
+            best = raw
+        else:  # the structure read from the mesh did not improve: stop refining
+            break
+    else:
+        refined = True
+    if best.objective < raw.objective * (1 - 1e-9):
+        raw = best  # a later structure was worse: keep the best verified candidate
+        refined = False
+
+    return raw, refined
 
 
 def _budget(history) -> float:
