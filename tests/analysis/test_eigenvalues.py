@@ -7,17 +7,15 @@
 * a damped finite-element state-space model (tests/reference/fe.py) converges to them.
 """
 
-import mpmath as mp
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
 from flexdyn.analysis.eigenvalues import eigenvalues
 from flexdyn.errors import InputError, ModelError
-from flexdyn.model import (Beam, Chain, Controller, GroundSpring, Hinge, Joint, PointMass,
+from flexdyn.model import (Beam, Chain, Controller, GroundSpring, Joint, PointMass,
                            RigidBody, TimoshenkoBeam, chain_from_dict)
 from flexdyn.roots.complex import winding_number
-from flexdyn.analysis.eigenvalues import characteristic_function
 from tests.reference import mp_tmm
 
 CANTILEVER_ROOTS = [1.875104068711961, 4.694091132974175, 7.854757438237613, 10.995540734875467,

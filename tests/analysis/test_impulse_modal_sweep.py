@@ -16,7 +16,7 @@ from flexdyn.analysis.impulse import impulse_response, step_response
 from flexdyn.analysis.modal_model import modal_model
 from flexdyn.analysis.sweep import parse_param, run_sweep, set_path, track
 from flexdyn.errors import InputError
-from flexdyn.model import Beam, Chain, Controller, GroundSpring, Joint, PointMass
+from flexdyn.model import Beam, Chain, GroundSpring, PointMass
 
 
 def kv_cantilever(eta=0.02):

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from flexdyn.feedforward.discretize import DiscreteModel, matched, zoh, zpk_realization
+from flexdyn.feedforward.discretize import matched, zoh, zpk_realization
 from flexdyn.feedforward.statespace import StateSpace
 from flexdyn.feedforward.zeros import invariant_zeros
 

@@ -1,7 +1,6 @@
 """Peers: ZPETC (zero-phase property, DC gain), continuous stable inversion (DCP)
 reproducing the reference through the model, and their failure modes."""
 
-import math
 
 import numpy as np
 import numpy.polynomial.polynomial as P

@@ -12,7 +12,6 @@ from flexdyn.analysis import natural_frequencies
 from flexdyn.analysis.frf import frequency_response
 from flexdyn.analysis.modes import mode_shapes
 from flexdyn.feedforward.convergence import frf_convergence
-from flexdyn.feedforward.statespace import StateSpace
 from flexdyn.feedforward.timoshenko_modal import (frequency_equation, huang_parameters,
                                                   modal_frequencies, modal_model, mode_shape,
                                                   paper_offset, shape_function,

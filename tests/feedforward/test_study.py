@@ -2,7 +2,6 @@
 
 import json
 
-import numpy as np
 import pytest
 
 from flexdyn.cases.macchelli import macchelli_settings

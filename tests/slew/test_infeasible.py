@@ -1,6 +1,5 @@
 """Infeasible problems are reported as infeasible, naming the violated constraint."""
 
-import numpy as np
 import pytest
 
 from flexdyn.errors import InfeasibleError

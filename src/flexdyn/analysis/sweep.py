@@ -12,7 +12,6 @@ and roots that enter or leave the region start or end a locus.
 from __future__ import annotations
 
 import copy
-import json
 import os
 import re
 from dataclasses import dataclass

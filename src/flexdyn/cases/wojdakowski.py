@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flexdyn.slew.dynamics import (mck_dynamics, modal_model, modal_rigid_flex_dynamics,
+from flexdyn.slew.dynamics import (modal_model, modal_rigid_flex_dynamics,
                                    rigid_flex_dynamics)
 from flexdyn.slew.gimbal import (DGM_V, dgm_elastic, dgm_linearized,
                                  dgm_modal_fictitious_eliminated, modal_to_physical)

@@ -104,13 +104,10 @@ def _frf(args):
     elif args.csv:
         sys.stdout.write(res.to_csv())
     else:
-        import numpy as np
-
         lines = [f"# {res.model_name}: {res.label} [{res.units}]",
                  f"{'omega [rad/s]':>16} {'Re H':>14} {'Im H':>14} {'|H|':>12} {'phase [deg]':>11}"]
         for w, h, ph in zip(res.omega, res.response, res.phase_deg):
             lines.append(f"{w:16.8g} {h.real:14.6e} {h.imag:14.6e} {abs(h):12.5e} {ph:11.2f}")
-        del np
         sys.stdout.write("\n".join(lines) + "\n")
     return 0
 

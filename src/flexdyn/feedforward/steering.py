@@ -44,7 +44,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import numpy.polynomial.polynomial as P
 
 from flexdyn.errors import InfeasibleError, InputError
 from flexdyn.feedforward.diophantine import DiophantineSolution, solve_diophantine, \

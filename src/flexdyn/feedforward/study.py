@@ -34,7 +34,7 @@ from flexdyn.feedforward.inversion import stable_inversion_discrete, zpetc, zpet
 from flexdyn.feedforward.link import RotatingLink
 from flexdyn.feedforward.metrics import TrackingMetrics, tracking_metrics
 from flexdyn.feedforward.reference import RestToRest, check_smoothness
-from flexdyn.feedforward.simulation import LoopResult, closed_loop_spectral_radius, \
+from flexdyn.feedforward.simulation import closed_loop_spectral_radius, \
     simulate_tracking
 from flexdyn.feedforward.statespace import StateSpace
 from flexdyn.feedforward.steering import SteeringDesign, choose_epsilon, design_steering

@@ -53,7 +53,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.linalg as sla
 from scipy.optimize import brentq
 
 from flexdyn.errors import ConvergenceError, InputError
@@ -454,7 +453,6 @@ def modal_model(*, link: RotatingLink, n_modes: int = 4) -> ModalModel:
     """
     omega = modal_frequencies(link=link, count=n_modes)
     rA, rI = link.mass_per_length, link.rotary_inertia_per_length
-    r0 = link.r0_squared
     hp = huang_parameters(link=link, omega=omega)
     W_tip, Psi_hub, G2, G2s, shapes = [], [], [], [], []
     for w in omega:

@@ -30,6 +30,28 @@ from flexdyn.slew.problem import SlewProblem
 
 __all__ = ["TranscriptionResult", "transcribe_and_solve"]
 
+def raise_failure(problem, status, iterations, gval, lb, ub, blocks):
+    """Turn a failed IPOPT solve into :class:`InfeasibleError` (naming the most violated
+    constraint block) or :class:`ConvergenceError`."""
+    viol = np.maximum(np.maximum(lb - gval, gval - ub), 0.0)
+    worst, worst_v = None, 0.0
+    for name, kind, a, b in blocks:
+        v = float(np.max(viol[a:b])) if b > a else 0.0
+        if v > worst_v:
+            worst, worst_v = (name, kind), v
+    if status in _INFEASIBLE_STATUSES:
+        where = f"'{worst[0]}' ({worst[1]}) violated by {worst_v:.3g}" if worst else \
+            "no single constraint stands out"
+        raise InfeasibleError(
+            f"problem '{problem.name}' has no feasible solution: IPOPT {status}; "
+            f"most violated constraint: {where}",
+            advice="check that the bounds can reach the target (control/state "
+                   "bounds, final-time limits) and that constraints do not contradict")
+    raise ConvergenceError(f"IPOPT stopped with {status} after {iterations} "
+                           f"iterations on problem '{problem.name}'",
+                           advice="give a better final-time guess or more intervals")
+
+
 _INFEASIBLE_STATUSES = {"Infeasible_Problem_Detected", "Restoration_Failed",
                         "Error_In_Step_Computation", "Not_Enough_Degrees_Of_Freedom"}
 
@@ -227,21 +249,5 @@ def transcribe_and_solve(problem: SlewProblem, *, mesh: Mesh, degree: int,
         iterations=int(stats.get("iter_count", -1)), solve_time=elapsed,
         objective=float(res["f"]), blocks=blocks)
     if not result.success:
-        viol = np.maximum(np.maximum(lb_all - gval, gval - ub_all), 0.0)
-        worst, worst_v = None, 0.0
-        for name, kind, a, b in blocks:
-            v = float(np.max(viol[a:b])) if b > a else 0.0
-            if v > worst_v:
-                worst, worst_v = (name, kind), v
-        if status in _INFEASIBLE_STATUSES:
-            where = f"'{worst[0]}' ({worst[1]}) violated by {worst_v:.3g}" if worst else \
-                "no single constraint stands out"
-            raise InfeasibleError(
-                f"problem '{problem.name}' has no feasible solution: IPOPT {status}; "
-                f"most violated constraint: {where}",
-                advice="check that the bounds can reach the target (control/state "
-                       "bounds, final-time limits) and that constraints do not contradict")
-        raise ConvergenceError(f"IPOPT stopped with {status} after {result.iterations} "
-                               f"iterations on problem '{problem.name}'",
-                               advice="give a better final-time guess or more intervals")
+        raise_failure(problem, status, result.iterations, gval, lb_all, ub_all, blocks)
     return result

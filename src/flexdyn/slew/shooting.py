@@ -38,8 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flexdyn.errors import ConvergenceError, InfeasibleError
-from flexdyn.slew.collocation import _INFEASIBLE_STATUSES, TranscriptionResult
+from flexdyn.slew.collocation import TranscriptionResult, raise_failure
 from flexdyn.slew.mesh import Mesh, RadauTables
 from flexdyn.slew.problem import SlewProblem
 
@@ -332,21 +331,5 @@ def shoot_and_solve(problem: SlewProblem, *, mesh: Mesh, guess=None, tol: float 
         iterations=int(stats.get("iter_count", -1)), solve_time=elapsed,
         objective=float(res["f"]), blocks=blocks)
     if not result.success:
-        viol = np.maximum(np.maximum(lb_all - gval, gval - ub_all), 0.0)
-        worst, worst_v = None, 0.0
-        for name, kind, a, b in blocks:
-            v = float(np.max(viol[a:b])) if b > a else 0.0
-            if v > worst_v:
-                worst, worst_v = (name, kind), v
-        if status in _INFEASIBLE_STATUSES:
-            where = f"'{worst[0]}' ({worst[1]}) violated by {worst_v:.3g}" if worst else \
-                "no single constraint stands out"
-            raise InfeasibleError(
-                f"problem '{problem.name}' has no feasible solution: IPOPT {status}; "
-                f"most violated constraint: {where}",
-                advice="check that the bounds can reach the target (control/state "
-                       "bounds, final-time limits) and that constraints do not contradict")
-        raise ConvergenceError(f"IPOPT stopped with {status} after {result.iterations} "
-                               f"iterations on problem '{problem.name}'",
-                               advice="give a better final-time guess or more intervals")
+        raise_failure(problem, status, result.iterations, gval, lb_all, ub_all, blocks)
     return result
