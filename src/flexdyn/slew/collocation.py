@@ -30,6 +30,58 @@ from flexdyn.slew.problem import SlewProblem
 
 __all__ = ["TranscriptionResult", "transcribe_and_solve"]
 
+def variable_bounds(problem, mesh, phase_of, size, off, m, N):
+    """Bounds on the NLP variables: controls free within their bounds, or fixed at a bound
+    on bang arcs of a structured mesh; the trailing phase durations non-negative."""
+    lbx = np.full(size, -np.inf)
+    ubx = np.full(size, np.inf)
+    ulo, uhi = problem.control_lower, problem.control_upper
+    for i in range(N):
+        modes = mesh.phases[phase_of[i]].modes
+        for k in range(m):
+            idx = off + i * m + k
+            if modes[k] == "lower":
+                lbx[idx] = ubx[idx] = ulo[k]
+            elif modes[k] == "upper":
+                lbx[idx] = ubx[idx] = uhi[k]
+            else:
+                lbx[idx], ubx[idx] = ulo[k], uhi[k]
+    lbx[off + m * N:] = 0.0
+    return lbx, ubx
+
+
+def initial_vector(problem, guess, t_states, tmid, lbx, ubx, off, m, N, durations0):
+    """Initial NLP vector: a warm start ``guess(t_states, tmid)`` or a straight line between
+    the endpoint guesses with zero controls; controls clipped to their bounds."""
+    if guess is not None:
+        X0, U0 = guess(t_states, tmid)
+    else:
+        xa = problem.endpoint_guess("initial")
+        xb = problem.endpoint_guess("final")
+        s = t_states / max(t_states[-1], 1e-12)
+        X0 = xa[:, None] * (1 - s) + xb[:, None] * s
+        U0 = np.zeros((m, N))
+    U0 = np.clip(np.asarray(U0, float), lbx[off: off + m * N].reshape(N, m).T,
+                 ubx[off: off + m * N].reshape(N, m).T)
+    return np.concatenate([np.asarray(X0, float).ravel(order="F"), U0.ravel(order="F"),
+                           durations0])
+
+
+def solver_options(*, tol, max_iter, verbose, wall_time, ipopt_options, extra=None):
+    """IPOPT options shared by the transcriptions (``bound_relax_factor`` 0: unbiased
+    bang-bang answers; adaptive barrier), then ``extra`` and the user's overrides."""
+    opts = {"ipopt.print_level": 5 if verbose else 0, "print_time": False,
+            "ipopt.sb": "yes", "ipopt.tol": tol, "ipopt.max_iter": max_iter,
+            "ipopt.bound_relax_factor": 0.0, "ipopt.mu_strategy": "adaptive",
+            "ipopt.acceptable_tol": max(tol * 100, 1e-8), "ipopt.acceptable_iter": 10}
+    opts.update(extra or {})
+    if wall_time is not None:
+        opts["ipopt.max_wall_time"] = float(wall_time)
+    for key, val in (ipopt_options or {}).items():
+        opts[key if "." in key else f"ipopt.{key}"] = val
+    return opts
+
+
 def raise_failure(problem, status, iterations, gval, lb, ub, blocks):
     """Turn a failed IPOPT solve into :class:`InfeasibleError` (naming the most violated
     constraint block) or :class:`ConvergenceError`."""
@@ -181,47 +233,18 @@ def transcribe_and_solve(problem: SlewProblem, *, mesh: Mesh, degree: int,
         J = J + ob.effort * ca.sum2(h * ca.sum1(Us ** 2))
 
     # bounds on variables
-    lbx = np.full(w.numel(), -np.inf)
-    ubx = np.full(w.numel(), np.inf)
     off = n * P
-    ulo, uhi = problem.control_lower, problem.control_upper
-    for i in range(N):
-        modes = mesh.phases[phase_of[i]].modes
-        for k in range(m):
-            idx = off + i * m + k
-            if modes[k] == "lower":
-                lbx[idx] = ubx[idx] = ulo[k]
-            elif modes[k] == "upper":
-                lbx[idx] = ubx[idx] = uhi[k]
-            else:
-                lbx[idx], ubx[idx] = ulo[k], uhi[k]
-    lbx[off + m * N:] = 0.0
+    lbx, ubx = variable_bounds(problem, mesh, phase_of, w.numel(), off, m, N)
 
     # initial guess
     durations0 = np.array([p.duration_guess for p in mesh.phases], dtype=float)
     h0 = mesh.interval_lengths(durations0)
     t0 = _point_times(h0, tab.tau)
     tmid = np.concatenate([[0.0], np.cumsum(h0)[:-1]]) + 0.5 * h0
-    if guess is not None:
-        X0, U0 = guess(t0, tmid)
-    else:
-        xa = problem.endpoint_guess("initial")
-        xb = problem.endpoint_guess("final")
-        s = t0 / max(t0[-1], 1e-12)
-        X0 = xa[:, None] * (1 - s) + xb[:, None] * s
-        U0 = np.zeros((m, N))
-    U0 = np.clip(np.asarray(U0, float), lbx[off: off + m * N].reshape(N, m).T,
-                 ubx[off: off + m * N].reshape(N, m).T)
-    x0 = np.concatenate([np.asarray(X0, float).ravel(order="F"), U0.ravel(order="F"), durations0])
+    x0 = initial_vector(problem, guess, t0, tmid, lbx, ubx, off, m, N, durations0)
 
-    opts = {"ipopt.print_level": 5 if verbose else 0, "print_time": False,
-            "ipopt.sb": "yes", "ipopt.tol": tol, "ipopt.max_iter": max_iter,
-            "ipopt.bound_relax_factor": 0.0, "ipopt.mu_strategy": "adaptive",
-            "ipopt.acceptable_tol": max(tol * 100, 1e-8), "ipopt.acceptable_iter": 10}
-    if wall_time is not None:
-        opts["ipopt.max_wall_time"] = float(wall_time)
-    for key, val in (ipopt_options or {}).items():
-        opts[key if "." in key else f"ipopt.{key}"] = val
+    opts = solver_options(tol=tol, max_iter=max_iter, verbose=verbose, wall_time=wall_time,
+                          ipopt_options=ipopt_options)
     G = ca.vertcat(*g)
     solver = ca.nlpsol("slew", "ipopt", {"x": w, "f": J, "g": G}, opts)
     t_start = _time.perf_counter()

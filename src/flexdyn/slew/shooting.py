@@ -38,7 +38,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flexdyn.slew.collocation import TranscriptionResult, raise_failure
+from flexdyn.slew.collocation import (TranscriptionResult, initial_vector, raise_failure,
+                                      solver_options, variable_bounds)
 from flexdyn.slew.mesh import Mesh, RadauTables
 from flexdyn.slew.problem import SlewProblem
 
@@ -264,46 +265,16 @@ def shoot_and_solve(problem: SlewProblem, *, mesh: Mesh, guess=None, tol: float 
     if ob.effort > 0:
         J = J + ob.effort * ca.sum2(hrow * ca.sum1(Us ** 2))
 
-    lbx = np.full(w.numel(), -np.inf)
-    ubx = np.full(w.numel(), np.inf)
     off = n * (N + 1)
-    ulo, uhi = problem.control_lower, problem.control_upper
-    for i in range(N):
-        modes = mesh.phases[phase_of[i]].modes
-        for k in range(m):
-            idx = off + i * m + k
-            if modes[k] == "lower":
-                lbx[idx] = ubx[idx] = ulo[k]
-            elif modes[k] == "upper":
-                lbx[idx] = ubx[idx] = uhi[k]
-            else:
-                lbx[idx], ubx[idx] = ulo[k], uhi[k]
-    lbx[off + m * N:] = 0.0
+    lbx, ubx = variable_bounds(problem, mesh, phase_of, w.numel(), off, m, N)
 
     tn0 = np.concatenate([[0.0], np.cumsum(h0)])
     tmid = tn0[:-1] + 0.5 * h0
-    if guess is not None:
-        X0, U0 = guess(tn0, tmid)
-    else:
-        xa = problem.endpoint_guess("initial")
-        xb = problem.endpoint_guess("final")
-        s = tn0 / max(tn0[-1], 1e-12)
-        X0 = xa[:, None] * (1 - s) + xb[:, None] * s
-        U0 = np.zeros((m, N))
-    U0 = np.clip(np.asarray(U0, float), lbx[off: off + m * N].reshape(N, m).T,
-                 ubx[off: off + m * N].reshape(N, m).T)
-    x0 = np.concatenate([np.asarray(X0, float).ravel(order="F"), U0.ravel(order="F"), durations0])
+    x0 = initial_vector(problem, guess, tn0, tmid, lbx, ubx, off, m, N, durations0)
 
-    opts = {"ipopt.print_level": 5 if verbose else 0, "print_time": False,
-            "ipopt.sb": "yes", "ipopt.tol": tol, "ipopt.max_iter": max_iter,
-            "ipopt.bound_relax_factor": 0.0, "ipopt.mu_strategy": "adaptive",
-            "ipopt.acceptable_tol": max(tol * 100, 1e-8), "ipopt.acceptable_iter": 10,
-            # approximate minimum fill: ~1.6x faster than the default on these KKT systems
-            "ipopt.mumps_pivot_order": 2}
-    if wall_time is not None:
-        opts["ipopt.max_wall_time"] = float(wall_time)
-    for key, val in (ipopt_options or {}).items():
-        opts[key if "." in key else f"ipopt.{key}"] = val
+    # approximate minimum fill: ~1.6x faster than the default on these KKT systems
+    opts = solver_options(tol=tol, max_iter=max_iter, verbose=verbose, wall_time=wall_time,
+                          ipopt_options=ipopt_options, extra={"ipopt.mumps_pivot_order": 2})
     G = ca.vertcat(*g)
     solver = ca.nlpsol("slew_zoh", "ipopt", {"x": w, "f": J, "g": G}, opts)
     lb_all, ub_all = np.concatenate(lbg), np.concatenate(ubg)
