@@ -68,6 +68,10 @@ BAD = [
     ("{left: clamped, right: free}", "{left: clamped, right: loose}", "boundary: field 'right': must be one of"),
     ("{type: hinge, k_rot: 50.0}", "{type: hinge}", "elements[5] (hinge): field 'k_rot': is required"),
     ("wall: 0.004", "wall: 0.05", "elements[8] (beam): field 'wall': wall thickness 0.05 exceeds"),
+    ("wall: 0.004", "wal: 0.004", "field 'section.wal': unknown field; did you mean 'wall'? "
+     "(allowed: outer_radius, shape, wall)"),
+    ("density: 2700", "densty: 2700", "field 'material.densty': unknown field; did you mean "
+     "'density'? (allowed: E, G, density)"),
 ]
 
 

@@ -272,6 +272,9 @@ _ALLOWED_ELEMENT_FIELDS = {
 }
 
 
+_SECTION_SHAPES = {"circle": CircleSpec, "rectangle": RectangleSpec, "tube": TubeSpec}
+
+
 def _describe_loc(loc, data):
     """Split a pydantic location into (item, field)."""
     loc = list(loc)
@@ -290,7 +293,7 @@ def _describe_loc(loc, data):
         # drop discriminator tags of nested unions (section shapes)
         cleaned = []
         for p in rest:
-            if p in ("circle", "rectangle", "tube"):
+            if p in _SECTION_SHAPES:
                 continue
             if isinstance(p, int) and cleaned:
                 cleaned[-1] += f"[{p}]"
@@ -354,7 +357,12 @@ def validation_error_to_model_error(exc: ValidationError, data, *, source=None) 
     message = _message(err, field)
     if err["type"] == "extra_forbidden" and field:
         allowed = None
-        if item and item.startswith("elements["):
+        if item and item.startswith("elements[") and "." in field:
+            # a nested mapping (section, material): list that mapping's fields
+            shape = next((p for p in err["loc"] if p in _SECTION_SHAPES), None)
+            allowed = sorted(_SECTION_SHAPES[shape].model_fields) if shape else (
+                sorted(MaterialSpec.model_fields) if field.startswith("material.") else None)
+        elif item and item.startswith("elements["):
             etype = item.split("(")[-1].rstrip(")") if "(" in item else None
             allowed = _ALLOWED_ELEMENT_FIELDS.get(etype)
         elif item is None:
