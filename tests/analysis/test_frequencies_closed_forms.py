@@ -117,11 +117,17 @@ def test_cantilever_with_tip_mass_and_inertia(M, J):
 
 
 def test_result_reports_its_certificate():
+    """The enclosures contain the closed-form values (40-digit roots of cos cosh = -1) and
+    are honest rounding-error bounds: wider than the few ulps of the old bisection, but far
+    below any engineering tolerance. JSON carries them as ``lower``/``upper``."""
     res = natural_frequencies(unit_beam("clamped", "free"), count=5)
     d = res.to_dict()
-    assert set(d) >= {"omega", "hz", "rigid_body_modes", "certificate"}
+    assert set(d) >= {"omega", "hz", "lower", "upper", "rigid_body_modes", "certificate"}
+    ref = roots_coscosh(-1, 5, -1) ** 2
+    assert np.all(res.lower <= ref) and np.all(ref <= res.upper)
     assert np.all(res.lower <= res.omega) and np.all(res.omega <= res.upper)
-    assert res.max_relative_uncertainty < 1e-13
+    assert res.max_relative_uncertainty < 1e-10
+    assert_allclose(res.omega, ref, rtol=1e-14)
     assert_allclose(d["hz"], np.array(d["omega"]) / (2 * np.pi))
 
 

@@ -13,7 +13,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 from flexdyn.analysis.frequencies import natural_frequencies
 from flexdyn.model import Beam, Chain, PointMass
-from flexdyn.tmm.chainsweep import count_below
+from flexdyn.tmm.program import count_below
 from tests.reference import fe, mp_tmm
 from tests.reference.chains import random_chain
 
@@ -85,5 +85,5 @@ def test_completeness_count_on_random_chains(seed, bcs):
     assert np.allclose(flex[:8], res.omega, rtol=2e-4)
     # and the count itself at points between the frequencies
     probes = 0.5 * (res.omega[1:] + res.omega[:-1])
-    assert list(count_below(chain, probes)) == list(range(res.rigid_body_modes + 1,
+    assert list(count_below(chain.program, probes)) == list(range(res.rigid_body_modes + 1,
                                                           res.rigid_body_modes + 8))

@@ -11,20 +11,25 @@ from numpy.testing import assert_allclose
 from scipy.linalg import expm
 
 from flexdyn.tmm.eb import eb_clamped_count, eb_dynamic_stiffness
-from flexdyn.tmm.uniform import stiffness_from_transfer, timoshenko_dynamic_stiffness, \
+from flexdyn.tmm.uniform import stiffness_from_uf, timoshenko_dynamic_stiffness, \
     timoshenko_transfer
 
 EI, RHOA, L = 2.0, 3.0, 1.3
 
 
 def field_matrix(s2, kGA=np.inf, rhoI=0.0, EI=EI, rhoA=RHOA):
-    return np.array([[0, 1, 0, 0 if np.isinf(kGA) else 1 / kGA], [0, 0, 1 / EI, 0],
-                     [0, rhoI * s2, 0, -1], [rhoA * s2, 0, 0, 0]], dtype=complex)
+    """Field matrix for the state [w, psi, V, M] (the [u; f] order):
+    w' = psi + V/kGA, psi' = M/EI, V' = rhoA s^2 w, M' = rhoI s^2 psi - V."""
+    return np.array([[0, 1, 0 if np.isinf(kGA) else 1 / kGA, 0], [0, 0, 0, 1 / EI],
+                     [rhoA * s2, 0, 0, 0], [0, rhoI * s2, -1, 0]], dtype=complex)
 
 
 def stiffness_via_expm(s2, **kw):
+    """Reference written here: D from T = expm(A L) by D_aa = T_uf^-1 T_uu etc."""
     T = expm(field_matrix(s2, **kw) * L)
-    return stiffness_from_transfer(T[None])[0]
+    Tuu, Tuf, Tfu, Tff = T[:2, :2], T[:2, 2:], T[2:, :2], T[2:, 2:]
+    iT = np.linalg.inv(Tuf)
+    return np.block([[iT @ Tuu, -iT], [Tfu - Tff @ iT @ Tuu, Tff @ iT]])
 
 
 @pytest.mark.parametrize("s2", [-1e-3, -1.0, -30.0, -400.0, (0.3 + 2j) ** 2, (-1 + 6j) ** 2])

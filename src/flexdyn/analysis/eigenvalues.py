@@ -2,7 +2,7 @@
 
 The eigenvalues are the zeros of the entire characteristic function
 ``F(s) = det K(s) prod det T_uf(s) prod D_Z(s)`` of
-:func:`flexdyn.tmm.chainsweep.entire_characteristic` (exact dynamic stiffness; the
+:func:`flexdyn.tmm.program.entire_characteristic` (exact dynamic stiffness; the
 members' and controllers' poles removed), found in a rectangle of the s-plane by
 the argument principle (:func:`flexdyn.roots.complex.roots_in_rectangle`): the
 winding number of ``F`` along the boundary equals the number of eigenvalues inside,
@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from flexdyn.roots.complex import roots_in_rectangle
-from flexdyn.tmm.chainsweep import entire_characteristic
+from flexdyn.tmm.program import entire_characteristic
 from flexdyn.tmm.laplace import Laplace
 
 __all__ = ["eigenvalues", "Eigenvalues", "characteristic_function"]
@@ -100,8 +100,10 @@ def characteristic_function(chain, region):
     x0, x1, y0, y1 = region
     s2max = max(abs(complex(x, y)) ** 2 for x in (x0, x1) for y in (y0, y1))
 
+    prog = chain.program
+
     def F(s):
-        return entire_characteristic(chain, Laplace.from_s(s), s2max=s2max)
+        return entire_characteristic(prog, Laplace.from_s(s), s2max=s2max)
     return F
 
 

@@ -1,13 +1,17 @@
 """Certified undamped natural frequencies of a chain.
 
-Method: the Wittrick-Williams count ``J(omega)`` of :mod:`flexdyn.tmm.sweep`
-(exact dynamic stiffness of every member, block elimination along the chain,
-member clamped-clamped counts ``J0``) and bisection on that count
-(:func:`flexdyn.roots.real.bisect_by_count`). Each reported frequency is enclosed
-in ``[lower, upper]`` with ``J(lower) = index`` and ``J(upper) = index + multiplicity``:
-the count proves that no frequency below the bound is missed and none is spurious.
-Rigid-body (zero-frequency) modes are counted from the chain's kinematics and
-checked against the count just above zero.
+Method: the Wittrick-Williams count ``J(omega)`` of :mod:`flexdyn.tmm.sweep` (exact
+dynamic stiffness of every member, block elimination along the chain, member
+clamped-clamped counts ``J0``). The eigenvalues are *isolated* by bisection on the count
+(:func:`flexdyn.roots.real.bisect_by_count`), *refined* superlinearly by the Illinois
+method on the chain's entire characteristic function (real on the undamped path, one
+sign change per simple eigenvalue), and *certified* by the count evaluated with
+rounding-error bounds at both ends of every enclosure: ``J(lower) = index`` and
+``J(upper) = index + multiplicity`` hold for every matrix within the bounds, so no
+frequency below the bound is missed and none is spurious. An end whose count is not
+certain is moved outward until it is (the enclosure is widened, honestly, and the
+certificate says so). Rigid-body (zero-frequency) modes are counted from the chain's
+kinematics and checked against the certified count just above zero.
 """
 
 from __future__ import annotations
@@ -17,13 +21,18 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from flexdyn.errors import InputError, ModelError, NumericalError
-from flexdyn.roots.real import bisect_by_count
-from flexdyn.tmm.chainsweep import count_below
+from flexdyn.roots.real import bisect_by_count, certify_brackets, illinois, refine_by_count
+from flexdyn.tmm.laplace import Laplace
+from flexdyn.tmm.program import count_below, entire_characteristic
 
-__all__ = ["natural_frequencies", "NaturalFrequencies"]
+__all__ = ["natural_frequencies", "NaturalFrequencies", "PHASE_LIMIT"]
 
-CERTIFICATE = ("Wittrick-Williams count on the exact dynamic stiffness; every frequency "
-               "enclosed in [lower, upper] by the count, none missed below the bound")
+CERTIFICATE = ("Wittrick-Williams count on the exact dynamic stiffness with rounding-error "
+               "bounds; every frequency enclosed in [lower, upper] by certified counts (every "
+               "pivot's sign certain at both ends), none missed below the bound")
+
+#: largest wave phase (rad) of a member for which double precision can certify counts
+PHASE_LIMIT = 1e11
 
 
 @dataclass(frozen=True)
@@ -37,13 +46,16 @@ class NaturalFrequencies:
     lower, upper : ndarray
         Enclosures ``lower <= omega_true <= upper`` (same length as ``omega``).
     multiplicity : ndarray of int
-        Multiplicity of each listed frequency's eigenvalue.
+        Multiplicity of each listed frequency's eigenvalue (or of the cluster its
+        enclosure holds).
     rigid_body_modes : int
         Zero-frequency modes (rigid-body motions and mechanisms).
     bound : float
         Every natural frequency below ``bound`` is listed (after the rigid modes).
     evaluations : int
-        Number of count evaluations (frequencies).
+        Number of count and characteristic-function evaluations (frequencies).
+    widened : int
+        Number of enclosures widened because a count at their end was not certain.
     certificate : str
         How the values were certified.
     """
@@ -56,6 +68,7 @@ class NaturalFrequencies:
     bound: float
     evaluations: int
     model_name: str = "model"
+    widened: int = 0
     certificate: str = field(default=CERTIFICATE)
 
     @property
@@ -70,16 +83,19 @@ class NaturalFrequencies:
         return float(np.max((self.upper - self.lower) / (2.0 * self.omega)))
 
     def to_dict(self) -> dict:
-        """The CLI's JSON: ``omega``, ``hz``, ``rigid_body_modes`` and the certificate."""
+        """The CLI's JSON: values, enclosures, rigid-body modes and the certificate."""
         return {
             "omega": self.omega.tolist(),
             "hz": self.hz.tolist(),
+            "lower": self.lower.tolist(),
+            "upper": self.upper.tolist(),
             "rigid_body_modes": int(self.rigid_body_modes),
             "certificate": {
                 "method": self.certificate,
                 "complete_below_rad_s": float(self.bound),
                 "max_relative_half_width": self.max_relative_uncertainty,
                 "multiplicity": self.multiplicity.tolist(),
+                "widened_enclosures": int(self.widened),
             },
         }
 
@@ -93,26 +109,71 @@ class NaturalFrequencies:
                                                self.multiplicity), start=1):
             lines.append(f"{i:5d} {w:22.15g} {w / (2 * np.pi):22.15g} "
                          f"{(hi - lo) / (2 * w):10.1e} {m:4d}")
-        lines.append(f"certified: {self.certificate}")
+        note = f" ({self.widened} enclosure(s) widened to where the count is certain)" \
+            if self.widened else ""
+        lines.append(f"certified: {self.certificate}{note}")
         return "\n".join(lines)
 
 
-def _low_bound(chain, r):
-    """A frequency above zero and below the first nonzero one where the count is reliable."""
-    scale = chain.frequency_scale()
+def _counter(prog):
+    state = {"n": 0}
+
+    def fast(w):
+        w = np.asarray(w, dtype=float)
+        state["n"] += w.size
+        return count_below(prog, w)
+
+    def certified(w, ratio=False):
+        w = np.asarray(w, dtype=float)
+        state["n"] += w.size
+        return count_below(prog, w, certify=True, ratio=ratio)
+
+    def value(w):
+        w = np.asarray(w, dtype=float)
+        state["n"] += w.size
+        ph, la = entire_characteristic(prog, Laplace.from_omega(w))
+        return np.real(ph), la
+
+    return fast, certified, value, state
+
+
+def _low_bound(prog, r, certified):
+    """A frequency above zero and below the first nonzero one whose count is certain."""
+    scale = prog.frequency_scale()
     lo = 1e-6 * scale
-    for _ in range(12):
-        j = int(count_below(chain, np.array([lo]))[0])
-        if j == r:
+    for _ in range(40):
+        j, ok = certified(np.array([lo]))
+        j, ok = int(j[0]), bool(ok[0])
+        if ok and j == r:
             return lo
-        if j > r:        # genuine modes below lo: go lower
+        if ok and j > r:     # genuine modes below lo: go lower
             lo *= 1e-2
-        else:            # count lost a rigid mode to rounding: go higher
-            lo *= 10.0
+        elif ok:             # certain and below the kinematic count: inconsistent
+            break
+        else:                # near zero the rigid modes make pivots singular: go higher
+            lo *= 4.0
     raise NumericalError(
         f"the count near zero frequency does not match the {r} rigid-body mode(s) found "
         "from the kinematics", status="inconsistent-count",
         advice="check for extremely soft springs or extreme parameter ratios")
+
+
+def _check_range(chain, omega):
+    """Refuse frequencies whose member phases double precision cannot certify."""
+    prog = chain.program
+    lap = Laplace.from_omega(np.array([float(omega)]))
+    worst, where = 0.0, None
+    for i, op in enumerate(prog.ops):
+        if op.is_member and hasattr(op, "phase"):
+            ph = op.phase(lap)
+            if ph > worst:
+                worst, where = ph, i
+    if worst > PHASE_LIMIT:
+        k = int(np.searchsorted(np.asarray(prog.nodes), where, side="right")) - 1
+        el = chain.elements[k]
+        raise InputError(f"{omega:.6g} rad/s is beyond what double precision can certify for "
+                         f"this model: the wave phase of elements[{k}] ({el.type_name}) would "
+                         f"be {worst:.3g} rad (limit {PHASE_LIMIT:.0e})", field="omega_max")
 
 
 def natural_frequencies(chain, *, count: int | None = None, omega_max: float | None = None,
@@ -128,7 +189,8 @@ def natural_frequencies(chain, *, count: int | None = None, omega_max: float | N
     omega_max : float, optional
         All natural frequencies below ``omega_max`` (rad/s) instead.
     rtol : float
-        Relative width at which enclosures stop shrinking (a few ulps).
+        Relative width at which refinement stops (a few ulps); certification then
+        widens an enclosure only as far as its rounding-error bound requires.
 
     Returns
     -------
@@ -142,6 +204,8 @@ def natural_frequencies(chain, *, count: int | None = None, omega_max: float | N
     >>> r = natural_frequencies(cantilever, count=3)
     >>> [round(float(w) ** 0.5, 12) for w in r.omega]
     [1.875104068712, 4.694091132974, 7.854757438238]
+    >>> bool(np.all((r.lower <= r.omega) & (r.omega <= r.upper)))
+    True
     """
     if (count is None) == (omega_max is None):
         raise InputError("give exactly one of count and omega_max", item="natural_frequencies")
@@ -154,31 +218,33 @@ def natural_frequencies(chain, *, count: int | None = None, omega_max: float | N
     if chain.damped:
         raise ModelError("the model is damped; undamped natural frequencies do not apply "
                          "(use complex eigenvalues)", source=chain.source, item="elements")
-    r = chain.rigid_body_modes()
-    lo = _low_bound(chain, r)
-    evals = 1
+    prog = chain.program
+    fast, certified, value, stats = _counter(prog)
+    r = prog.rigid_body_modes()
+    lo = _low_bound(prog, r, certified)
     if count is not None:
-        hi = max(2.0 * lo, chain.frequency_scale())
+        hi = max(2.0 * lo, prog.frequency_scale())
         while True:
-            j_hi = int(count_below(chain, np.array([hi]))[0])
-            evals += 1
+            _check_range(chain, hi)
+            j_hi = int(fast(np.array([hi]))[0])
             if j_hi >= r + count:
                 break
             hi *= 2.0 if j_hi > r else 4.0
-            if hi > 1e300:
-                raise NumericalError("could not bracket the requested frequencies",
-                                     status="no-bracket")
     else:
         hi = float(omega_max)
+        _check_range(chain, hi)
         if hi <= lo:
             return NaturalFrequencies(omega=np.zeros(0), lower=np.zeros(0), upper=np.zeros(0),
                                       multiplicity=np.zeros(0, int), rigid_body_modes=r,
-                                      bound=hi, evaluations=evals, model_name=chain.name)
-        j_hi = int(count_below(chain, np.array([hi]))[0])
-        evals += 1
-    brackets, n_eval = bisect_by_count(lambda w: count_below(chain, w), lo, hi, rtol=rtol,
-                                       j_lo=r, j_hi=j_hi)
-    evals += n_eval
+                                      bound=hi, evaluations=stats["n"], model_name=chain.name)
+    # the upper end must be certain (it bounds the completeness statement)
+    hi, j_hi = _certain_point(certified, hi, +1)
+    brackets, _ = bisect_by_count(fast, lo, hi, rtol=1e-9, j_lo=r, j_hi=j_hi,
+                                  isolate=True)
+    brackets = illinois(value, brackets, rtol=1e-10)
+    brackets = refine_by_count(fast, brackets, rtol=rtol)
+    brackets, widened = certify_brackets(certified, brackets, lo=lo, hi=hi, j_lo=r,
+                                         j_hi=j_hi)
     omega, lower, upper, mult = [], [], [], []
     for b in brackets:
         for _ in range(b.multiplicity):
@@ -189,8 +255,26 @@ def natural_frequencies(chain, *, count: int | None = None, omega_max: float | N
     omega, lower, upper, mult = map(np.asarray, (omega, lower, upper, mult))
     bound = hi
     if count is not None and omega.size > count:
-        bound = float(upper[count - 1])
+        # complete below the next enclosure's lower end, or below the lower end of an
+        # enclosure that the cut at ``count`` splits (a multiple eigenvalue)
+        split = lower[count] == lower[count - 1]
+        bound = float(lower[count - 1] if split else lower[count])
         omega, lower, upper, mult = omega[:count], lower[:count], upper[:count], mult[:count]
     return NaturalFrequencies(omega=omega, lower=lower, upper=upper,
                               multiplicity=mult.astype(int), rigid_body_modes=r, bound=bound,
-                              evaluations=evals, model_name=chain.name)
+                              evaluations=stats["n"], model_name=chain.name, widened=widened)
+
+
+def _certain_point(certified, x, direction):
+    """``x`` moved (outward in ``direction``) until its count is certain: ``(x, J)``."""
+    step = 8.0 * np.finfo(float).eps * x
+    for _ in range(60):
+        j, ok = certified(np.array([x]))
+        if ok[0]:
+            return x, int(j[0])
+        x = x + direction * step
+        step *= 2.0
+    raise NumericalError(f"the count near {x:.6g} rad/s is not certain in double precision",
+                         status="uncertain-count",
+                         advice="the model is too ill-conditioned at this frequency")
+

@@ -3,7 +3,7 @@
 The response of a state variable ``w, psi, M, V`` at one station to a unit harmonic
 load at another station -- a transverse force ``F`` (``V`` input, +z) or a couple
 ``C`` (``M`` input, in the sense of ``psi``) -- is obtained from two sweeps that
-meet at the output station (:func:`flexdyn.tmm.chainsweep.station_states`).
+meet at the output station (:func:`flexdyn.tmm.program.station_states`).
 Conventions: :mod:`flexdyn.tmm`.
 """
 
@@ -13,9 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flexdyn.analysis.stations import INPUT_KINDS, QUANTITIES, parse_station_quantity
+from flexdyn.analysis.stations import parse_station_quantity
 from flexdyn.errors import InputError
-from flexdyn.tmm.chainsweep import station_states
+from flexdyn.tmm.program import station_states
 from flexdyn.tmm.laplace import Laplace
 
 __all__ = ["frequency_response", "FrequencyResponse", "omega_grid", "UNITS"]
@@ -140,8 +140,8 @@ def frequency_response(chain, *, input: str | tuple, output: str | tuple,
     FrequencyResponse
     """
     K = chain.kind
-    inputs = INPUT_KINDS if K.name == "planar_bending" else K.forces
-    outputs = QUANTITIES if K.name == "planar_bending" else K.dofs + K.forces
+    inputs = K.forces
+    outputs = K.public_names
     i_st, i_kind = (parse_station_quantity(input, chain, allowed=inputs, what="--input")
                     if isinstance(input, str) else input)
     o_st, o_q = (parse_station_quantity(output, chain, allowed=outputs, what="--output")
@@ -155,12 +155,12 @@ def frequency_response(chain, *, input: str | tuple, output: str | tuple,
     else:
         lap = Laplace.from_s(s)
         axis = lap.s
-    forces = ("V", "M") if K.name == "planar_bending" else K.forces
-    dofs = ("w", "psi") if K.name == "planar_bending" else K.dofs
+    forces, dofs = K.forces, K.dofs
     f = np.zeros((lap.n, K.d, 1), dtype=lap.dtype)
     f[:, forces.index(i_kind), 0] = 1.0
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        u, p = station_states(chain, lap, loads={i_st: f}, nrhs=1, stations=[o_st])[o_st]
+        u, p = station_states(chain.program, lap, loads={i_st: f}, nrhs=1,
+                              stations=[o_st])[o_st]
     comp = (u, dofs.index(o_q)) if o_q in dofs else (p, forces.index(o_q))
     h = comp[0][:, comp[1], 0].astype(complex)
     return FrequencyResponse(omega=np.asarray(axis), response=h, input_station=i_st,

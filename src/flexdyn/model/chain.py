@@ -9,12 +9,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import numpy as np
 
 from flexdyn.errors import InputError, ModelError
-from flexdyn.model.elements import Element, GroundSpring, Hinge, Member, Pin, PointMass, \
-    RigidBody, Support
+from flexdyn.model.elements import Element
+from flexdyn.tmm.kinds import KINDS
+from flexdyn.tmm.program import Program
 
 __all__ = ["Chain", "BOUNDARY_KINDS"]
 
@@ -66,32 +68,42 @@ class Chain:
         self._check_structure()
 
     def _infer_state(self):
-        from flexdyn.model.elements import Angle
-
         kinds = ("planar_bending", "planar_frame", "spatial")
         if self.state is not None and self.state not in kinds:
             raise ModelError(f"unknown state {self.state!r}; expected one of {', '.join(kinds)}",
                              source=self.source, item="state")
-        angles = [el for el in self.elements if isinstance(el, Angle)]
-        axes = {getattr(el, "axis", None) for el in self.elements} - {None, "y"}
-        inferred = "spatial" if axes else ("planar_frame" if angles else "planar_bending")
+        order = {k: i for i, k in enumerate(kinds)}
+        need = [(order[el.required_state], i) for i, el in enumerate(self.elements)
+                if el.required_state is not None]
+        inferred = kinds[max(need)[0]] if need else "planar_bending"
         if self.state is None:
             return inferred
-        order = {k: i for i, k in enumerate(kinds)}
         if order[self.state] < order[inferred]:
-            i = next(i for i, el in enumerate(self.elements)
-                     if isinstance(el, Angle) or getattr(el, "axis", None) not in (None, "y"))
-            raise ModelError(f"needs state {inferred} (the chain has "
-                             f"{'angles' if angles else 'out-of-plane axes'}); got {self.state}",
+            i = next(i for r, i in need if r > order[self.state])
+            what = "angles" if inferred == "planar_frame" else "out-of-plane axes"
+            raise ModelError(f"needs state {inferred} (the chain has {what}); got {self.state}",
                              source=self.source, item=f"elements[{i}]", field="type")
         return self.state
 
     @property
     def kind(self):
         """The :class:`flexdyn.tmm.kinds.Kind` of the chain's state."""
-        from flexdyn.tmm.kinds import KINDS
-
         return KINDS[self.state]
+
+    @cached_property
+    def program(self) -> Program:
+        """The chain compiled to the primitives of :mod:`flexdyn.tmm.ops`."""
+        K = self.kind
+        ops, nodes = [], [0]
+        for i, el in enumerate(self.elements):
+            try:
+                ops.extend(el.ops(K))
+            except ModelError as exc:
+                raise ModelError(exc.message, source=self.source,
+                                 item=f"elements[{i}] ({el.type_name})",
+                                 field=exc.field) from None
+            nodes.append(len(ops))
+        return Program(K, self.left, self.right, tuple(ops), tuple(nodes))
 
     # ------------------------------------------------------------------ checks
     def _err(self, i, message, fieldname="type"):
@@ -100,6 +112,13 @@ class Chain:
                           field=fieldname)
 
     def _check_structure(self):
+        """Releases with nothing to move, and a chain with no mass (one-line errors).
+
+        Elements say what they are for this check (``rotation_role``): a pin or an elbow
+        joint whose rotation on one side reaches a free (or pinned) end through elements
+        that neither carry nor resist rotation, or two pins with only such elements
+        between them, leave a massless, unrestrained rotation.
+        """
         els = self.elements
         n = len(els)
 
@@ -107,47 +126,52 @@ class Chain:
             return getattr(self, side) in ("free", "pinned")
 
         def neutral(el):
-            # zero-length element that neither resists nor carries rotation
-            return (isinstance(el, PointMass) and el.inertia == 0) or (
-                isinstance(el, GroundSpring) and el.k_rot == 0 and el.c_rot == 0) or isinstance(
-                el, Support)
+            return el.rotation_role == "neutral"
 
-        from flexdyn.model.joints import Joint
+        def skip(i, step):
+            j = i + step
+            while 0 <= j < n and neutral(els[j]):
+                j += step
+            return j
 
-        # a pin (or an elbow joint) whose slope on one side is attached to nothing
         for i, el in enumerate(els):
-            if isinstance(el, Joint) and el.to == "link":
-                j = i + 1
-                while j < n and neutral(els[j]):
-                    j += 1
-                k = i - 1
-                while k >= 0 and neutral(els[k]):
-                    k -= 1
-                if (j >= n and self.right in ("free", "pinned")) or (
-                        k < 0 and self.left in ("free", "pinned")):
+            role = el.rotation_role
+            if role == "elbow":
+                j, k = skip(i, 1), skip(i, -1)
+                if (j >= n and rot_free_end("right")) or (k < 0 and rot_free_end("left")):
                     raise self._err(i, "an elbow joint (to: link) at a free end drives nothing; "
                                        "use to: ground at a supported base, or add the link")
                 continue
-            if not isinstance(el, Pin):
+            if role != "pin":
                 continue
-            j = i - 1
-            while j >= 0 and neutral(els[j]):
-                j -= 1
+            j = skip(i, -1)
             if j < 0 and rot_free_end("left"):
                 raise self._err(i, f"a pin at the {self.left} left end leaves a massless, "
                                    "unrestrained rotation (a pin at a free end)")
-            if j >= 0 and isinstance(els[j], Pin):
+            if j >= 0 and els[j].rotation_role == "pin":
                 raise self._err(i, f"two pins (elements[{j}] and elements[{i}]) with nothing "
                                    "between them that carries rotation")
-            j = i + 1
-            while j < n and neutral(els[j]):
-                j += 1
+            j = skip(i, 1)
             if j >= n and rot_free_end("right"):
                 raise self._err(i, f"a pin at the {self.right} right end leaves a massless, "
                                    "unrestrained rotation (a pin at a free end)")
-        if not any(isinstance(el, (Member, PointMass, RigidBody)) for el in els):
+        if not self._has_mass():
             raise ModelError("the chain has no mass (no beam, mass or rigid body)",
                              source=self.source, item="elements")
+
+    def _has_mass(self) -> bool:
+        """Some operation has inertia (its dynamic stiffness changes with frequency)."""
+        from flexdyn.tmm.laplace import Laplace
+
+        K = self.kind
+        one, zero = Laplace.from_omega(np.array([1.0])), Laplace.from_omega(np.array([0.0]))
+        for op in self.program.ops:
+            if op.is_member:
+                return True
+            P1 = op.dynamic(one, K)
+            if P1 is not None and np.any(P1 != op.dynamic(zero, K)):
+                return True
+        return False
 
     # --------------------------------------------------------------- geometry
     @property
@@ -221,84 +245,15 @@ class Chain:
 
     # -------------------------------------------------------- rigid-body modes
     def rigid_body_modes(self) -> int:
-        """Number of zero-frequency (rigid-body / mechanism) modes, from kinematics.
-
-        Zero-energy motions are rigid between releases: the station displacements are
-        linear in the rigid motion of the first segment (``d`` parameters) and one
-        rotation parameter per pin (or elbow joint without static stiffness); members and
-        rigid bodies carry them rigidly, angles rotate them. Boundary conditions,
-        supports, ground springs and base joints are linear constraints on the
-        parameters; the count is the dimension of their null space.
-        """
-        from flexdyn.model.elements import Angle, Hinge, Member, RigidBody
-        from flexdyn.model.joints import Joint
-
-        K = self.kind
-        d = K.d
-        L = max(self.total_length, 1e-300)
-
-        def static_z(el):
-            N, D = el.impedance_polys()
-            d0 = np.polyval(D, 0.0)
-            return np.inf if d0 == 0 else np.polyval(N, 0.0) / d0
-
-        releases = [i for i, el in enumerate(self.elements)
-                    if isinstance(el, Pin) or (isinstance(el, Joint) and el.to == "link"
-                                               and static_z(el) == 0)]
-        npar = d + len(releases)
-        X = np.zeros((d, npar))
-        X[:, :d] = np.eye(d)
-        scale = np.ones(d)
-        for i in K.translations:
-            scale[i] = 1.0 / L          # rows in consistent units
-        rows = []
-
-        def fix(dofs):
-            for i in dofs:
-                rows.append(X[i] * scale[i])
-
-        fix(K.boundaries[self.left])
-        for i, el in enumerate(self.elements):
-            if i in releases:
-                dof = K.rotation_dof(getattr(el, "axis", None))
-                X = X.copy()
-                X[dof] = 0.0
-                X[dof, d + releases.index(i)] = 1.0
-            elif isinstance(el, (Member, RigidBody)):
-                X = K.rigid_link(el.length) @ X
-            elif isinstance(el, Angle):
-                X = el.matrix(K) @ X
-            elif isinstance(el, Support):
-                fix(K.translations)
-            elif isinstance(el, GroundSpring):
-                if el.k > 0 or el.c > 0:
-                    fix([t for t in K.translations if t != 0 or K.name == "planar_bending"])
-                if el.k_axial > 0 and K.name != "planar_bending":
-                    fix([0])
-                if el.k_rot > 0 or el.c_rot > 0:
-                    fix(K.rotations)
-            elif isinstance(el, Joint) and el.to == "ground" and static_z(el) != 0:
-                fix([K.rotation_dof(el.axis)])
-            elif isinstance(el, Hinge) or isinstance(el, Joint):
-                pass
-        fix(K.boundaries[self.right])
-        if not rows:
-            return npar
-        sv = np.linalg.svd(np.array(rows), compute_uv=False)
-        rank = int(np.sum(sv > 1e-10 * max(1.0, sv[0])))
-        return npar - rank
+        """Number of zero-frequency (rigid-body / mechanism) modes, from kinematics
+        (:func:`flexdyn.tmm.program.rigid_modes_of`)."""
+        return self.program.rigid_body_modes()
 
     def frequency_scale(self) -> float:
         """A characteristic angular frequency (rad/s) used to scale searches."""
-        L = max(self.total_length, 1e-12)
-        cands = []
-        for el in self.elements:
-            if isinstance(el, Member):
-                cands.append((math.pi / L) ** 2 * math.sqrt(el.EI / el.mass_per_length))
-        if not cands:
-            m = sum(getattr(el, "mass", 0.0) for el in self.elements) or 1.0
-            k = [el.k for el in self.elements if isinstance(el, GroundSpring) and el.k > 0]
-            k += [el.k_rot for el in self.elements if isinstance(el, (GroundSpring,)) and el.k_rot > 0]
-            k += [el.k_rot for el in self.elements if isinstance(el, Hinge)]
-            cands.append(math.sqrt(min(k) / m) if k else 1.0)
-        return float(min(cands))
+        return self.program.frequency_scale()
+
+    def undamped(self) -> "Chain":
+        """The chain without damping (each element's :meth:`Element.undamped`)."""
+        els = [e for e in (el.undamped() for el in self.elements) if e is not None]
+        return replace(self, elements=tuple(els), analyses=None)

@@ -21,14 +21,16 @@ characteristic function by ``D_Z`` (:mod:`flexdyn.tmm.chainsweep`).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import ClassVar
 
 import numpy as np
 
 from flexdyn.errors import ModelError
-from flexdyn.model.elements import Element, _check, _point_transfer
+from flexdyn.model.elements import Element, _check
+from flexdyn.tmm import ops as O
+from flexdyn.tmm.kinds import kind_of
 
 __all__ = ["Controller", "Joint", "rigid_inertia_outboard", "rigid_pd_joint"]
 
@@ -139,6 +141,10 @@ class Joint(Element):
     def damped(self) -> bool:
         return not self.controller.static
 
+    @property
+    def rotation_role(self):
+        return "elbow" if self.to == "link" else None
+
     @cached_property
     def _polys(self):
         return self._impedance_polys()
@@ -157,81 +163,51 @@ class Joint(Element):
         ks = self.shaft_stiffness
         return n2 * ks * zm_num, np.polyadd(n2 * zm_num, ks * den)
 
-    def impedance(self, lap) -> np.ndarray:
-        """``Z(s)`` on the batch (real on the undamped path)."""
-        self._require_undamped(lap)
-        N, D = self.impedance_polys()
-        if lap.real:
-            # static controller: only even powers (s^2 = s2) appear
-            z = np.polyval(N[::-1][::2][::-1], lap.s2) / np.polyval(D[::-1][::2][::-1], lap.s2)
-            return np.asarray(z, dtype=float)
-        return np.polyval(N, lap.s) / np.polyval(D, lap.s)
-
-    def characteristic_factor(self, lap):
-        """``D_Z(s)``: multiplies the characteristic function to remove the joint's poles."""
-        return np.polyval(self.impedance_polys()[1], lap.s)
-
-    def sweep(self, state, lap):
-        Z = self.impedance(lap)
-        K = state.kind
+    def ops(self, kind):
+        K = kind_of(kind)
         i = K.rotation_dof(self.axis)
+        N, D = (tuple(float(v) for v in p) for p in self.impedance_polys())
         if self.to == "ground":
-            P = np.zeros((lap.n, K.d, K.d), dtype=np.result_type(Z, lap.dtype))
-            P[:, i, i] = Z
-            state.add_point(P)
-        else:
-            state.release(Z, i)
+            return (O.PointImpedance(dof=i, num=N, den=D),)
+        return (O.Release(dof=i, num=N, den=D),)
 
-    def transfer(self, lap, kind=None):
-        from flexdyn.tmm.kinds import kind_of
+    def undamped(self):
+        """The joint with the static gain of its controller (``C(0)``; a huge gain for an
+        integrator), motor, gear and shaft kept."""
+        num, den = self.controller.num, self.controller.den
+        d0 = float(np.polyval(den, 0.0))
+        kp = float(np.polyval(num, 0.0) / d0) if d0 != 0 else 1e12
+        return replace(self, controller=Controller.pid(kp=max(kp, 0.0)))
 
-        K = kind_of(kind or "planar_bending")
-        Z = self.impedance(lap)
-        i = K.rotation_dof(self.axis)
-        if self.to == "ground":
-            P = np.zeros((lap.n, K.d, K.d), dtype=np.result_type(Z, lap.dtype))
-            P[:, i, i] = Z
-            return _point_transfer(P, K)
-        d = K.d
-        T = np.zeros((lap.n, 2 * d, 2 * d), dtype=np.result_type(Z, lap.dtype))
-        T[:, range(2 * d), range(2 * d)] = 1.0
-        if K.name == "planar_bending":
-            T[:, 1, 2] = 1.0 / Z
-        else:
-            T[:, i, d + i] = 1.0 / Z
-        return T
+    @property
+    def reflected_inertia(self) -> float:
+        """Motor inertia seen at the joint, ``n^2 J_m``."""
+        return self.gear_ratio**2 * self.motor_inertia
 
 
-def rigid_inertia_outboard(elements, index) -> float:
+def rigid_inertia_outboard(elements, index, *, kind="planar_bending") -> float:
     """Moment of inertia (kg m^2) about the joint at ``elements[index]`` of everything to
-    its right moving as one rigid body: members ``int rhoA d^2 + rhoI``, point masses
-    ``m d^2 + J``, rigid bodies ``m d_cg^2 + J_cg``, plus the joint's reflected motor
-    inertia ``n^2 J_m``."""
-    from flexdyn.model.elements import Member, PointMass, RigidBody
+    its right moving as one rigid body, plus the joint's reflected motor inertia
+    ``n^2 J_m``.
+
+    The outboard elements are turned rigidly about the joint's axis with unit angle and
+    their reference kinetic energy ``T*`` is taken from their own dynamic stiffness
+    (:meth:`flexdyn.tmm.ops.Op.energies` at zero frequency): ``J = 2 T*``. So members
+    give ``int rhoA d^2 + rhoI``, point masses ``m d^2 + J``, rigid bodies
+    ``m d_cg^2 + J_cg``, and anything else what its own terms say.
+    """
+    from flexdyn.tmm.program import rigid_rotation_inertia
 
     joint = elements[index]
-    J = joint.gear_ratio**2 * joint.motor_inertia
-    x = 0.0
-    for el in elements[index + 1:]:
-        if isinstance(el, Member):
-            a, b = x, x + el.length
-            J += el.mass_per_length * (b**3 - a**3) / 3.0
-            J += getattr(el, "rotary_inertia_per_length", 0.0) * el.length
-        elif isinstance(el, PointMass):
-            J += el.mass * x * x + el.inertia
-        elif isinstance(el, RigidBody):
-            d = x + el.cg
-            J += el.mass * d * d + el.inertia_cg
-        x += el.length
-    return J
+    K = kind_of(kind)
+    ops = [op for el in elements[index + 1:] for op in el.ops(K)]
+    return joint.reflected_inertia + rigid_rotation_inertia(ops, K, K.rotation_dof(joint.axis))
 
 
 def rigid_pd_joint(elements, index, *, frequency_hz, damping_ratio) -> Joint:
     """The joint with PD gains that give the equivalent rigid inertia eigenvalues of
     magnitude ``2 pi frequency_hz`` and damping ratio ``damping_ratio`` (Book 1976, design
     study): ``J s^2 + kd s + kp = 0`` with ``kp = J w^2``, ``kd = 2 zeta w J``."""
-    from dataclasses import replace
-
     joint = elements[index]
     J = rigid_inertia_outboard(elements, index)
     w = 2.0 * math.pi * frequency_hz

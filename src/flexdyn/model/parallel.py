@@ -1,16 +1,13 @@
-"""Parallel elements: two or more sub-chains clamped together at both ends (Book 1976,
-element table: "parallel elements").
+"""Parallel elements: two or more sub-chains joined at both ends (Book 1976, element
+table: "parallel elements").
 
-Each branch is a sequence of elements that have transfer matrices (beams, masses,
-springs, rigid bodies, hinges, joints). Its 4x4 dynamic stiffness between the two
-common end stations is built stably: the branch is cut into groups of phase at most
-one (members split as needed, zero-length elements attached to a neighbouring
-member piece), each group's transfer-matrix product (well conditioned) is turned into
-a stiffness, and the groups are joined in series by condensing the middle nodes
-exactly (as in the sweep). The branches add: ``D = sum_b D_b``. Clamped-clamped count
-(Wittrick-Williams ``J0``): with both end stations fixed the branches are independent,
-so ``J0 = sum_b J_b`` where ``J_b`` counts the clamped-clamped natural frequencies of
-branch ``b`` (certified by flexdyn's own count).
+Each branch is a sequence of elements (beams, masses, springs, rigid bodies, hinges,
+joints, pins, supports between its members, angles in frames). It compiles to a
+:class:`flexdyn.tmm.ops.Composite`: every branch is condensed to its two end stations
+by the same sweep as a chain (:func:`flexdyn.tmm.sweep.two_port`), with the left
+station's displacements kept, so the branch's two-port dynamic stiffness is exact and
+stable and its clamped-clamped count (the negative pivots of the eliminated interior)
+comes with it. The branches add: ``D = sum_b D_b``, ``J0 = sum_b J_b``.
 """
 
 from __future__ import annotations
@@ -21,9 +18,9 @@ from typing import ClassVar
 import numpy as np
 
 from flexdyn.errors import ModelError
-from flexdyn.model.elements import Member, Pin, Support
-from flexdyn.tmm.small import mul
-from flexdyn.tmm.uniform import stiffness_from_transfer
+from flexdyn.model.elements import Element, Member, Support
+from flexdyn.tmm import ops as O
+from flexdyn.tmm.kinds import kind_of
 
 __all__ = ["Parallel"]
 
@@ -45,10 +42,18 @@ class Parallel(Member):
         for i, b in enumerate(br):
             if not b:
                 raise ModelError(f"branch {i} is empty", field="branches")
-            for el in b:
-                if isinstance(el, (Pin, Support)):
-                    raise ModelError(f"branch {i}: a {el.type_name} has no transfer matrix "
-                                     "(not allowed inside a parallel branch)", field="branches")
+            members = [j for j, el in enumerate(b) if isinstance(el, Member)]
+            if not members:
+                raise ModelError(f"branch {i}: a parallel branch needs at least one beam",
+                                 field="branches")
+            for j, el in enumerate(b):
+                if not isinstance(el, Element):
+                    raise ModelError(f"branch {i}: item {j} is not an element",
+                                     field="branches")
+                if isinstance(el, Support) and (j < members[0] or j > members[-1]):
+                    raise ModelError(f"branch {i}: a support at the end of a branch would "
+                                     "support the common station; put it outside the "
+                                     "parallel element", field="branches")
             lengths.append(sum(el.length for el in b))
         if max(lengths) - min(lengths) > 1e-9 * max(max(lengths), 1e-300):
             raise ModelError(f"branches have different lengths {lengths}", field="branches")
@@ -59,98 +64,29 @@ class Parallel(Member):
         return any(el.damped for b in self.branches for el in b)
 
     @property
-    def mass_per_length(self):       # used only for scale estimates
-        return sum(getattr(el, "mass_per_length", 0.0) for b in self.branches for el in b) or 1.0
+    def required_state(self):
+        need = [el.required_state for b in self.branches for el in b]
+        order = ("planar_frame", "spatial")
+        need = [n for n in need if n is not None]
+        return max(need, key=order.index) if need else None
 
-    @property
-    def EI(self):                    # used only for scale estimates
-        return sum(getattr(el, "EI", 0.0) for b in self.branches for el in b) or 1.0
+    def undamped(self):
+        return Parallel(branches=tuple(tuple(e for e in (el.undamped() for el in b)
+                                             if e is not None) for b in self.branches))
 
-    def _branch_D(self, b, lap):
-        import math
-
-        s_abs = float(np.max(np.abs(lap.s))) if lap.n else 0.0
-        groups, cur, phase, pending = [], None, 0.0, []
-        for el in b:
-            if isinstance(el, Member) and hasattr(el, "field_terms"):
-                lam = el.length * (el.mass_per_length * s_abs**2 / el.EI) ** 0.25
-                kga = getattr(el, "kGA", math.inf)
-                if math.isfinite(kga):
-                    lam = max(lam, el.length * s_abs * math.sqrt(el.mass_per_length / kga))
-                p = max(1, int(math.ceil(lam)))
-                for piece in el.refine(p):
-                    if cur is not None and phase + lam / p > 1.0:
-                        groups.append(cur)
-                        cur, phase = None, 0.0
-                    T = piece.transfer(lap)
-                    for z in pending:           # zero-length elements waiting for a member
-                        T = mul(T, z)
-                    pending = []
-                    cur = T if cur is None else mul(T, cur)
-                    phase += lam / p
-            else:
-                T = el.transfer(lap)
-                if cur is None:
-                    pending.append(T)
-                else:
-                    cur = mul(T, cur)
-        if cur is None:
-            raise ModelError("a parallel branch needs at least one beam", field="branches")
-        if pending:                               # trailing zero-length elements
-            for z in pending:
-                cur = mul(z, cur)
-        groups.append(cur)
-        D = stiffness_from_transfer(groups[0])
-        for T in groups[1:]:
-            D = _series(D, stiffness_from_transfer(T))
-        return D
-
-    def sweep(self, state, lap):
-        from flexdyn.tmm.small import det2
-
-        Ds = [self._branch_D(b, lap) for b in self.branches]
-        D = sum(Ds)
-        if state.count is not None:
-            state.member(D, self.clamped_count(np.sqrt(-lap.s2)))
-            return
-        pole = None
-        if not lap.real:
-            # each branch's clamped-clamped modes are eigenvalues of the element with its
-            # ends fixed: remove each branch's poles, 1 / det T_uf,b = det D_ab,b
-            pole = np.prod([det2(Db[:, :2, 2:]) for Db in Ds], axis=0)
-        state.member(D, None, pole_det=pole)
-
-    def dynamic_stiffness(self, lap, *, count=False):
-        D = sum(self._branch_D(b, lap) for b in self.branches)
-        if count:
-            return D, self.clamped_count(np.sqrt(-lap.s2))
-        return D
-
-    def clamped_count(self, omega):
-        from flexdyn.model.chain import Chain
-        from flexdyn.tmm.chainsweep import count_below
-
-        omega = np.asarray(omega, dtype=float)
-        return sum(count_below(Chain(list(b), left="clamped", right="clamped"), omega)
-                   for b in self.branches)
-
-    def transfer(self, lap):
-        D = self.dynamic_stiffness(lap)
-        # invert p = D u:  [-f_a; f_b] = D [u_a; u_b] -> z_b = T z_a (state [w, psi, M, V])
-        Daa, Dab, Dba, Dbb = D[:, :2, :2], D[:, :2, 2:], D[:, 2:, :2], D[:, 2:, 2:]
-        iDab = np.linalg.inv(Dab)
-        Tuu = -iDab @ Daa
-        Tuf = -iDab
-        Tfu = Dba + Dbb @ Tuu
-        Tff = Dbb @ Tuf
-        n = D.shape[0]
-        T = np.zeros((n, 4, 4), dtype=D.dtype)
-        T[:, 0:2, 0:2] = Tuu
-        T[:, 0:2, [3, 2]] = Tuf
-        T[:, [3, 2], 0:2] = Tfu
-        for i, r in enumerate((3, 2)):
-            T[:, r, [3, 2]] = Tff[:, i]
-        return T
+    def ops(self, kind):
+        K = kind_of(kind)
+        branches = []
+        for i, b in enumerate(self.branches):
+            ops = []
+            for j, el in enumerate(b):
+                try:
+                    ops.extend(el.ops(K))
+                except ModelError as exc:
+                    raise ModelError(f"branch {i}, item {j} ({el.type_name}): {exc.message}",
+                                     field=exc.field or "branches") from None
+            branches.append(tuple(ops))
+        return (O.Composite(branches=tuple(branches), length=self.length, d=K.d),)
 
     def mirrored(self):
         return Parallel(branches=tuple(tuple(el.mirrored() for el in reversed(b))
@@ -162,23 +98,11 @@ class Parallel(Member):
     def split(self, fraction):
         raise NotImplementedError("a parallel element is not split")
 
-    def pieces_for(self, omega):
-        return 1
+    def clamped_count(self, omega):
+        from flexdyn.tmm.laplace import Laplace
+
+        op = self.ops("planar_bending")[0]
+        return op.stiffness(Laplace.from_omega(np.asarray(omega, dtype=float)), count=True)[1]
 
     def parameters(self):
         return {"branches": [[el.type_name for el in b] for b in self.branches]}
-
-
-def _series(Da, Db):
-    """Two-ports ``[a, m]`` and ``[m, b]`` joined at ``m`` (middle node condensed)."""
-    from flexdyn.tmm.small import inv2
-
-    P = Da[:, 2:, 2:] + Db[:, :2, :2]
-    Pi = inv2(P)
-    X, Y = mul(Da[:, :2, 2:], Pi), mul(Db[:, 2:, :2], Pi)
-    out = np.empty_like(Da)
-    out[:, :2, :2] = Da[:, :2, :2] - mul(X, Da[:, 2:, :2])
-    out[:, :2, 2:] = -mul(X, Db[:, :2, 2:])
-    out[:, 2:, :2] = -mul(Y, Da[:, 2:, :2])
-    out[:, 2:, 2:] = Db[:, 2:, 2:] - mul(Y, Db[:, :2, 2:])
-    return out

@@ -6,6 +6,16 @@ interval ``[a, b]`` holds exactly ``J(b) - J(a)`` eigenvalues, so none can be mi
 and none can be invented -- unlike sign-change or minimum searches on a
 determinant, which miss double roots and report poles as roots. All active
 intervals are bisected together (one batched call of ``J`` per round).
+
+Three stages, each batched over all intervals:
+
+* :func:`bisect_by_count` -- isolation (each interval holds one eigenvalue, or is a
+  narrow cluster);
+* :func:`illinois` -- superlinear refinement of isolated eigenvalues on a function with
+  one sign change in each interval (the entire characteristic function);
+* :func:`certify_brackets` -- the count *with rounding-error bounds* at both ends of
+  every enclosure; an end whose count is not certain is moved outward until it is, and
+  the enclosures follow from the certified counts alone.
 """
 
 from __future__ import annotations
@@ -14,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Bracket", "bisect_by_count"]
+__all__ = ["Bracket", "bisect_by_count", "illinois", "certify_brackets", "refine_by_count"]
 
 
 @dataclass(frozen=True)
@@ -25,9 +35,13 @@ class Bracket:
     upper: float
     multiplicity: int
     index: int
+    #: best estimate inside the enclosure (default: its midpoint)
+    estimate: float | None = None
 
     @property
     def value(self) -> float:
+        if self.estimate is not None and self.lower <= self.estimate <= self.upper:
+            return self.estimate
         return 0.5 * (self.lower + self.upper)
 
     @property
@@ -36,7 +50,7 @@ class Bracket:
 
 
 def bisect_by_count(count, lo: float, hi: float, *, rtol: float = 4e-15,
-                    max_rounds: int = 400, j_lo=None, j_hi=None):
+                    max_rounds: int = 400, j_lo=None, j_hi=None, isolate: bool = False):
     """Enclose every eigenvalue in ``(lo, hi]``.
 
     Parameters
@@ -49,6 +63,8 @@ def bisect_by_count(count, lo: float, hi: float, *, rtol: float = 4e-15,
         Stop when an interval's width is below ``rtol * upper`` (a few ulps).
     j_lo, j_hi : int, optional
         Known counts at ``lo`` and ``hi``.
+    isolate : bool
+        Stop splitting an interval as soon as it holds a single eigenvalue.
 
     Returns
     -------
@@ -71,6 +87,8 @@ def bisect_by_count(count, lo: float, hi: float, *, rtol: float = 4e-15,
     a, b, ja, jb = a[keep], b[keep], ja[keep], jb[keep]
     for _ in range(max_rounds):
         active = (b - a) > rtol * b
+        if isolate:
+            active &= (jb - ja) > 1
         if not np.any(active):
             break
         aa, bb = a[active], b[active]
@@ -101,3 +119,240 @@ def bisect_by_count(count, lo: float, hi: float, *, rtol: float = 4e-15,
     brackets = [Bracket(lower=float(x), upper=float(y), multiplicity=int(q - p), index=int(p))
                 for x, y, p, q in zip(a, b, ja, jb)]
     return brackets, evals
+
+
+def illinois(value, brackets, *, rtol: float = 4e-15, max_iter: int = 80):
+    """Refine isolated (multiplicity one) brackets by the Illinois method.
+
+    ``value(x) -> (sign, log|f|)`` must change sign exactly once in each such bracket
+    (the entire characteristic function does at a simple eigenvalue). Brackets whose ends
+    do not show a sign change are returned unchanged (certification decides); others are
+    shrunk to ``rtol`` or until the function's rounding noise stops the iteration.
+    """
+    simple = [i for i, b in enumerate(brackets) if b.multiplicity == 1]
+    if not simple:
+        return list(brackets)
+    a = np.array([brackets[i].lower for i in simple])
+    b = np.array([brackets[i].upper for i in simple])
+    sv, lv = value(np.concatenate([a, b]))
+    m = a.size
+    sa, sb, la, lb = np.sign(sv[:m]), np.sign(sv[m:]), lv[:m], lv[m:]
+    ok = (sa * sb < 0) & np.isfinite(la) & np.isfinite(lb)
+    last = np.zeros(m, dtype=int)
+    stall = np.zeros(m, dtype=int)
+    done = ~ok
+    for _ in range(max_iter):
+        act = ~done & ((b - a) > rtol * b)
+        if not np.any(act):
+            break
+        i = np.flatnonzero(act)
+        with np.errstate(over="ignore", invalid="ignore"):
+            t = 1.0 / (1.0 + np.exp(lb[i] - la[i]))
+        c = a[i] + (b[i] - a[i]) * t
+        bis = ~np.isfinite(c) | (c <= a[i]) | (c >= b[i]) | (stall[i] >= 3)
+        c = np.where(bis, 0.5 * (a[i] + b[i]), c)
+        stall[i] = np.where(bis, 0, stall[i])
+        # no representable point strictly inside: the bracket is as narrow as it gets
+        flat = (c <= a[i]) | (c >= b[i])
+        done[i[flat]] = True
+        sc, lc = value(c)
+        sc = np.sign(sc)
+        w0 = b[i] - a[i]
+        zero = ((sc == 0) | ~np.isfinite(lc)) & ~flat
+        to_a = (sc == sa[i]) & ~zero & ~flat
+        to_b = (sc == sb[i]) & ~zero & ~flat
+        # exact zero (or no value): the root is c
+        a[i[zero]] = c[zero]
+        b[i[zero]] = c[zero]
+        done[i[zero]] = True
+        ia, ib = i[to_a], i[to_b]
+        # Illinois: halve the retained end's value when the same end is kept twice
+        lb[ia] = np.where(last[ia] == 1, lb[ia] - np.log(2.0), lb[ia])
+        la[ib] = np.where(last[ib] == -1, la[ib] - np.log(2.0), la[ib])
+        a[ia], la[ia], last[ia] = c[to_a], lc[to_a], 1
+        b[ib], lb[ib], last[ib] = c[to_b], lc[to_b], -1
+        stall[i] = np.where((b[i] - a[i]) > 0.5 * w0, stall[i] + 1, 0)
+    out = list(brackets)
+    for k, j in enumerate(simple):
+        if ok[k]:
+            br = brackets[j]
+            out[j] = Bracket(lower=float(a[k]), upper=float(b[k]), multiplicity=1,
+                             index=br.index)
+    return out
+
+
+def refine_by_count(count, brackets, *, rtol: float = 4e-15, max_rounds: int = 200):
+    """Continue bisection on the count inside every bracket (batched), to ``rtol``.
+
+    The count's pivots carry the eigenvalue's position to the last digits the arithmetic
+    allows; a function value (the characteristic determinant, with its member poles
+    divided out) is noisier near member poles, so the last digits come from the count.
+    """
+    if not brackets:
+        return []
+    a = np.array([b.lower for b in brackets])
+    b = np.array([b.upper for b in brackets])
+    ja = np.array([br.index for br in brackets], dtype=np.int64)
+    jb = ja + np.array([br.multiplicity for br in brackets], dtype=np.int64)
+    done = np.zeros(a.size, dtype=bool)
+    for _ in range(max_rounds):
+        act = np.flatnonzero(((b - a) > rtol * b) & ~done)
+        if act.size == 0:
+            break
+        mid = 0.5 * (a[act] + b[act])
+        moving = (mid > a[act]) & (mid < b[act])
+        done[act[~moving]] = True
+        act, mid = act[moving], mid[moving]
+        if act.size == 0:
+            break
+        jm = count(mid)
+        left = jm <= ja[act]          # the eigenvalues lie above mid
+        right = jm >= jb[act]         # ... below mid
+        a[act[left]] = mid[left]
+        b[act[right]] = mid[right]
+        # a cluster that the midpoint separates: keep its enclosure as it is
+        done[act[~left & ~right]] = True
+    return [Bracket(lower=float(x), upper=float(y), multiplicity=br.multiplicity,
+                    index=br.index) for x, y, br in zip(a, b, brackets)]
+
+
+def certify_brackets(certified, brackets, *, lo: float, hi: float, j_lo: int, j_hi: int,
+                     max_rounds: int = 80):
+    """Enclosures from certified counts at the brackets' ends.
+
+    Parameters
+    ----------
+    certified : callable
+        ``certified(x) -> (J, certain)``, vectorized.
+    brackets : list of Bracket
+        Ascending, disjoint (from isolation and refinement with an uncertified count).
+    lo, hi : float
+        Points whose counts ``j_lo``, ``j_hi`` are already certified.
+
+    Returns
+    -------
+    brackets : list of Bracket
+        Every bracket's ends have certain counts; the multiplicities are their
+        differences; a bracket whose end had to move is *widened* (possibly merged with a
+        neighbour, then reported as one enclosure holding both); eigenvalues that the
+        uncertified count put elsewhere are enclosed by certified bisection.
+    widened : int
+        Number of enclosures that were widened.
+    """
+    if not brackets:
+        return [], 0
+    pts = [(lo, j_lo, True, 0)]
+    for b in brackets:
+        pts.append((b.lower, None, False, -1))
+        pts.append((b.upper, None, False, +1))
+    pts.append((hi, j_hi, True, 0))
+    x = np.array([p[0] for p in pts])
+    direction = np.array([p[3] for p in pts])
+    J = np.array([p[1] if p[1] is not None else -1 for p in pts], dtype=np.int64)
+    known = np.array([p[2] for p in pts])
+    width0 = np.array([max(b.upper - b.lower, 8 * np.finfo(float).eps * b.upper)
+                       for b in brackets for _ in range(2)])
+    width = np.concatenate([[0.0], width0, [0.0]])
+    moved = np.zeros(x.size, dtype=bool)
+    step = np.maximum(width, 1e-14 * np.abs(x))     # current outward step of each point
+    x_prev = x.copy()                               # last uncertain position
+    for _ in range(max_rounds):
+        todo = np.flatnonzero(~known)
+        if todo.size == 0:
+            break
+        try:
+            j, ok, ratio = certified(x[todo], ratio=True)
+        except TypeError:                           # a counter without margins
+            j, ok = certified(x[todo])
+            ratio = np.full(todo.size, 4.0)
+        J[todo] = j
+        known[todo] = ok
+        bad = todo[~ok]
+        if bad.size == 0:
+            break
+        moved[bad] = True
+        # the margin grows about linearly with the distance from the eigenvalue: move so
+        # far that it should suffice (at least doubling the step), never by more than 1000x
+        r = ratio[~ok]
+        grow = np.clip(2.0 * np.where(np.isfinite(r), r, 1000.0), 2.0, 1000.0)
+        x_prev[bad] = x[bad]
+        step[bad] = step[bad] * grow
+        x[bad] = np.clip(x[bad] + direction[bad] * step[bad], lo, hi)
+        # a point pushed onto lo or hi takes their certified count
+        at_lo, at_hi = bad[x[bad] <= lo], bad[x[bad] >= hi]
+        J[at_lo], known[at_lo] = j_lo, True
+        J[at_hi], known[at_hi] = j_hi, True
+    # tighten: bisect between the last uncertain position and the certain one (a few
+    # batched rounds; each halves the overshoot of the last outward step)
+    tight = np.flatnonzero(moved & known & (x > lo) & (x < hi))
+    for _ in range(5 if tight.size else 0):
+        trial = 0.5 * (x_prev[tight] + x[tight])
+        j, ok = certified(trial)[:2]
+        good = ok & (j == J[tight])
+        x[tight[good]] = trial[good]
+        x_prev[tight[~good]] = trial[~good]
+    if not np.all(known):
+        from flexdyn.errors import NumericalError
+
+        raise NumericalError("the count could not be certified near "
+                             f"{x[~known][0]:.6g} (pivots too ill-conditioned in double "
+                             "precision)", status="uncertain-count",
+                             advice="the model is too ill-conditioned at this frequency")
+    # intervals between consecutive certain points, in order of position
+    order = np.argsort(x, kind="stable")
+    xs, Js = x[order], J[order]
+    if np.any(np.diff(Js) < 0):
+        from flexdyn.errors import NumericalError
+
+        raise NumericalError("certified counts are not monotone (a rounding-error bound "
+                             "failed)", status="inconsistent-count",
+                             advice="report this model: it defeats the error analysis")
+    out, widened = [], 0
+    brk_of = {}
+    for i in range(len(pts)):
+        brk_of[i] = (i - 1) // 2 if 0 < i < len(pts) - 1 else None
+    for p in range(len(xs) - 1):
+        m = int(Js[p + 1] - Js[p])
+        if m <= 0:
+            continue
+        a_, b_ = float(xs[p]), float(xs[p + 1])
+        i0, i1 = order[p], order[p + 1]
+        same = brk_of[i0] is not None and brk_of[i0] == brk_of[i1] and direction[i0] == -1
+        if same:
+            if moved[i0] or moved[i1]:
+                widened += 1
+            src = brackets[brk_of[i0]]
+            out.append(Bracket(lower=a_, upper=b_, multiplicity=m, index=int(Js[p]),
+                               estimate=src.value if m == 1 else None))
+        else:
+            # eigenvalues outside the uncertified brackets, or merged brackets: enclose them
+            # again with certified counts only
+            widened += 1
+            out.extend(_certified_bisection(certified, a_, b_, int(Js[p]), int(Js[p + 1])))
+    return out, widened
+
+
+def _certified_bisection(certified, a, b, ja, jb, rtol=4e-15, max_rounds=200):
+    """Bisection on the certified count; a midpoint whose count is not certain is moved,
+    and an interval whose interior has no certain point is kept as it is."""
+    stack = [(a, b, ja, jb)]
+    out = []
+    for _ in range(max_rounds * 8):
+        if not stack:
+            break
+        a_, b_, ja_, jb_ = stack.pop()
+        if (b_ - a_) <= rtol * b_ or jb_ - ja_ == 0:
+            if jb_ > ja_:
+                out.append(Bracket(lower=a_, upper=b_, multiplicity=jb_ - ja_, index=ja_))
+            continue
+        cands = a_ + (b_ - a_) * np.array([0.5, 0.381966, 0.618034, 0.25, 0.75])
+        j, ok = certified(cands)
+        good = np.flatnonzero(ok)
+        if good.size == 0:
+            out.append(Bracket(lower=a_, upper=b_, multiplicity=jb_ - ja_, index=ja_))
+            continue
+        c, jc = float(cands[good[0]]), int(j[good[0]])
+        stack.append((c, b_, jc, jb_))
+        stack.append((a_, c, ja_, jc))
+    out.sort(key=lambda br: br.lower)
+    return out

@@ -3,19 +3,20 @@ r"""Stable sweep along a chain: block elimination of the dynamic stiffness matri
 The global dynamic stiffness matrix of a chain is block tridiagonal; it is never
 assembled. A :class:`SweepState` carries, at the current station, the
 *generalized coordinates* ``q`` still active there, the map ``u = G q`` from them
-to the station displacement ``u = [w, psi]``, and the condensed stiffness ``K(s)``
-of everything to the left (all other coordinates eliminated), shape ``(n_s, nq, nq)``.
-Elements act on the state through five primitives, so the sweep never branches
-on element type:
+to the station displacement ``u`` (``d`` components, see :mod:`flexdyn.tmm.kinds`), and
+the condensed stiffness ``K(s)`` of everything to the left (all other coordinates
+eliminated), shape ``(n_s, nq, nq)``. Operations (:mod:`flexdyn.tmm.ops`) act on the
+state through a few primitives, so the sweep never branches on element type:
 
-``add_point(P)``   a point element with 2x2 dynamic stiffness ``P`` at the station;
-``constrain(c)``   a constraint ``c . u = 0`` (intermediate support: ``c = [1, 0]``);
-``map(R, P)``      a rigid kinematic link ``u_new = R u`` (rigid body), with its
-                   inertia ``P`` added at the old station first;
-``release(k)``     a new slope coordinate on the right, tied by a rotational spring
-                   ``k`` (hinge; ``k = 0`` is a pin): ``psi`` jumps by ``M / k``;
-``member(D, J0)``  a two-node member with 4x4 dynamic stiffness ``D``; the old
-                   coordinates are eliminated.
+``add_point(P)``        a point dynamic stiffness ``P`` (``d x d``) at the station;
+``constrain(c)``        a constraint ``c . u = 0`` (intermediate support);
+``map(R)``              a rigid kinematic link ``u_new = R u``;
+``release(Z, i)``       a new coordinate for displacement ``i`` on the right, tied to the
+                        old one by an impedance ``Z`` (hinge ``k``; pin ``0``; joint ``Z(s)``);
+``member(D, J0)``       a two-node member with dynamic stiffness ``D`` (``2d x 2d``); the
+                        old coordinates are eliminated;
+``member_partial``      a member some of whose DOFs are carried rigidly;
+``member_transfer(T)``  a short member by its transfer matrix, in Riccati form.
 
 Every elimination of a pivot block ``P`` adds the number of its negative
 eigenvalues to the Wittrick-Williams count and ``log|det P|`` to the log-determinant
@@ -25,18 +26,41 @@ of the global matrix (Sylvester's law of inertia). On the undamped path
     J(omega) = sum_members J0_member(omega) + (negative pivots),
 
 (Wittrick & Williams 1971), exact apart from rounding of the pivots' signs.
+
+Rounding-error bounds (``bound=True``). Every primitive changes ``K`` by a map whose
+first-order perturbation is a *sandwich*, ``dK_new = A dK B`` (a congruence, a Schur
+complement ``J^T dK J`` through the computed transmission, the Riccati propagators
+``(T_ff - K_new T_uf) dK M^-1``...), plus a fresh local error with an entrywise bound
+``e`` (element matrices, rounding of the step; :mod:`flexdyn.tmm.bounds`). The state
+keeps the list of local errors with the *exact products* of the sandwiches applied since
+(``L_j e_j R_j``), so the bound of ``K`` is ``sum_j |L_j| e_j |R_j|``: absolute values are
+taken once per term, after the products. A running entrywise bound would take them at
+every step and, through chains that carry waves (where the products oscillate rather
+than grow), overstate the error geometrically with the number of steps. Each pivot's
+inertia is certain when its bound (the same sum through the pivot's own sandwich) passes
+the Weyl test of :func:`flexdyn.tmm.bounds.inertia_certain`;
+:attr:`SweepState.certain` records it per value of ``s``.
+
+Two-port sweeps (``keep=d``) start with the left station's displacements as *kept*
+coordinates that are never eliminated; at the end the state is the two-port dynamic
+stiffness between the two end stations and the count is its clamped-clamped count
+(:func:`two_port`, used for parallel branches).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
+from flexdyn.errors import ModelError
+from flexdyn.tmm.bounds import U, bschur, gamma, inertia_certain
 from flexdyn.tmm.kinds import kind_of
-from flexdyn.tmm.laplace import Laplace
-from flexdyn.tmm.small import cmul, det2, inv2, logabs_det, mul, neg_count_sym, neg_count_sym2, \
-    tr, zeros
+from flexdyn.tmm.small import cmul, det2, inv2, logabs_det, mul, neg_count_sym, \
+    neg_count_sym2, tr, zeros
 
-__all__ = ["SweepState", "boundary_map"]
+__all__ = ["SweepState", "boundary_map", "two_port", "TwoPort"]
+
 
 def boundary_map(boundary: str, kind="planar_bending") -> np.ndarray:
     """``G`` (d x nq, orthonormal columns) spanning the displacements a boundary allows."""
@@ -44,10 +68,7 @@ def boundary_map(boundary: str, kind="planar_bending") -> np.ndarray:
     rows = K.boundary_rows(boundary)
     if not rows:
         return np.eye(K.d)
-    c = np.array(rows, dtype=float)
-    _, sv, vt = np.linalg.svd(c)
-    rank = int(np.sum(sv > 1e-12))
-    return vt[rank:].T.copy()
+    return _null_space(np.array(rows, dtype=float))
 
 
 def _null_space(c: np.ndarray) -> np.ndarray:
@@ -73,6 +94,47 @@ def _safe_inv(P):
         return out
 
 
+def _symmax(E):
+    return np.maximum(E, np.swapaxes(E, -1, -2))
+
+
+class _Errors:
+    """Local errors propagated by exact sandwich products (see module docstring)."""
+
+    def __init__(self, n, nq):
+        self.terms = []                 # [L (.., nq_cur, m), e (n, m, m), R (.., m, nq_cur)]
+        self.fresh = np.zeros((n, nq, nq))
+
+    def step(self, A, B, e):
+        """``K_new = A K B`` (+ a new local error ``e``); ``A``/``B`` may be 2-D or batched."""
+        if np.any(self.fresh):
+            m = self.fresh.shape[-1]
+            eye = np.eye(m)
+            self.terms.append([eye, self.fresh, eye])
+        for t in self.terms:
+            t[0] = A @ t[0]
+            t[2] = t[2] @ B
+        self.fresh = np.array(e, dtype=float, copy=True)
+
+    def add(self, e):
+        """A local error with no change of coordinates."""
+        self.fresh = self.fresh + e
+
+    def bound(self, A=None, B=None):
+        """Entrywise bound of ``A dK B`` (of ``dK`` itself without ``A``, ``B``)."""
+        total = self.fresh if A is None else np.abs(A) @ self.fresh @ np.abs(B)
+        for L, e, R in self.terms:
+            LL, RR = (L, R) if A is None else (A @ L, R @ B)
+            total = total + np.abs(LL) @ e @ np.abs(RR)
+        return total
+
+    def copy(self):
+        new = _Errors.__new__(_Errors)
+        new.terms = [list(t) for t in self.terms]
+        new.fresh = self.fresh
+        return new
+
+
 class SweepState:
     """The condensed state at the current station of a left-to-right sweep.
 
@@ -80,49 +142,67 @@ class SweepState:
     ----------
     lap : Laplace
         Batch of ``n`` values of ``s``.
-    boundary : str
-        Left boundary condition: clamped, free, pinned or sliding.
+    boundary : str or None
+        Left boundary condition: clamped, free, pinned or sliding; ``None`` with
+        ``keep`` for a two-port sweep.
     count : bool
         Accumulate the Wittrick-Williams count (undamped real path only).
     nrhs : int
         Number of load cases carried (0 for homogeneous problems).
+    bound : bool
+        Carry rounding-error bounds and certainty (real path).
+    keep : int
+        Number of kept coordinates (``d`` for a two-port sweep, else 0).
+    poles : bool, optional
+        Accumulate the members' pole factors (default: on the complex path only).
 
     Attributes
     ----------
-    G : ndarray (2, nq)
-        ``u = G q`` at the current station (full column rank).
+    G : ndarray (d, nq)
+        ``u = G q`` at the current station.
     K : ndarray (n, nq, nq)
         Condensed dynamic stiffness in ``q``.
+    E : ndarray (n, nq, nq) or None
+        Entrywise bound of the rounding error of ``K`` (computed on request).
     r : ndarray (n, nq, nrhs) or None
         Condensed loads in ``q`` (generalized forces).
     count : ndarray (n,) of int or None
+    certain : ndarray (n,) of bool
+    ratio : ndarray (n,)
+        Largest ratio of a pivot's error margin to its smallest eigenvalue.
     logdet : ndarray (n,)
         ``log|det|`` of all eliminated pivots so far.
     phase : ndarray (n,)
         Sign (real path) or unit complex phase of that determinant.
     """
 
-    def __init__(self, lap: Laplace, boundary: str, *, count: bool = False, nrhs: int = 0,
-                 record: bool = False, kind="planar_bending"):
+    def __init__(self, lap, boundary, *, count: bool = False, nrhs: int = 0,
+                 record: bool = False, kind="planar_bending", bound: bool = False,
+                 keep: int = 0, poles: bool | None = None):
         if count and not lap.real:
             raise ValueError("the Wittrick-Williams count needs the undamped real path")
         self.lap = lap
         self.dtype = lap.dtype
         self.kind = kind_of(kind)
         self.d = self.kind.d
-        self.G = boundary_map(boundary, self.kind)
+        self.nk = int(keep)
+        self.G = np.eye(self.d) if boundary is None else boundary_map(boundary, self.kind)
         nq = self.G.shape[1]
         n = lap.n
         self.K = zeros((n, nq, nq), self.dtype)
+        self.bounded = bool(bound)
+        self.err = _Errors(n, nq) if bound else None
         self.r = zeros((n, nq, nrhs), self.dtype) if nrhs else None
         self.count = np.zeros(n, dtype=np.int64) if count else None
+        self.certain = np.ones(n, dtype=bool)
+        self.ratio = np.zeros(n)
         self.logdet = np.zeros(n)
         self.phase = np.ones(n, dtype=self.dtype)
         # product of det(D_ab) of the members (their poles), for the entire
         # characteristic function det(K) / prod det(D_ab) (= det(K) prod det(T_uf))
         self.pole_logdet = np.zeros(n)
         self.pole_phase = np.ones(n, dtype=self.dtype)
-        self.element_index = 0  # set by the caller, for messages
+        self.poles = (not lap.real) if poles is None else bool(poles)
         # With ``record``, the eliminations are kept for back-substitution:
         #   ("T", T)              q_old = T q_new
         #   ("E", Pi, Kzp, rz)    q_old = [q_new; Pi (rz - Kzp q_new)]
@@ -131,6 +211,11 @@ class SweepState:
         #   ("S", k, G)           station k: u_k = G q
         self.ops = [] if record else None
 
+    @property
+    def E(self):
+        """Entrywise bound of the rounding error of ``K`` (``None`` when not bounded)."""
+        return None if self.err is None else _symmax(self.err.bound())
+
     def mark(self, station: int):
         """Record that the current coordinates describe ``station`` (for back-substitution)."""
         if self.ops is not None:
@@ -138,17 +223,32 @@ class SweepState:
 
     # ------------------------------------------------------------------ helpers
     def copy(self) -> "SweepState":
-        """A shallow snapshot (arrays are never modified in place after assignment)."""
+        """A snapshot (arrays are never modified in place after assignment)."""
         new = object.__new__(SweepState)
         new.__dict__.update(self.__dict__)
+        if self.err is not None:
+            new.err = self.err.copy()
         return new
 
     @property
     def nq(self) -> int:
         return self.G.shape[1]
 
+    def _account(self, P, EP):
+        """Count, certainty and determinant of an eliminated pivot with bound ``EP``."""
+        if P.shape[-1] == 0:
+            return
+        if self.count is not None:
+            neg, ok, r = inertia_certain(P, EP, ratio=True)
+            self.count = self.count + neg
+            self.certain = self.certain & ok
+            self.ratio = np.maximum(self.ratio, r)
+        ph, la = logabs_det(P)
+        self.logdet = self.logdet + la
+        self.phase = self.phase * ph
+
     def _pivot(self, P):
-        """Account for the elimination of pivot block ``P``; return its inverse."""
+        """Account for the elimination of pivot block ``P`` (no bounds); return its inverse."""
         m = P.shape[-1]
         if m == 0:
             return P
@@ -173,6 +273,9 @@ class SweepState:
 
     def _congruence(self, T):
         """Change coordinates ``q = T p`` (T constant, nq x np)."""
+        if self.err is not None:
+            aT = np.abs(T)
+            self.err.step(T.T, T, gamma(T.shape[0] + 1) * (aT.T @ np.abs(self.K) @ aT))
         self.K = cmul(T.T, self.K, T)
         if self.r is not None:
             self.r = cmul(T.T, self.r)
@@ -180,50 +283,105 @@ class SweepState:
         if self.ops is not None:
             self.ops.append(("T", T))
 
+    def _schur_step(self, F, F_err, emb, elim, keep):
+        """Eliminate coordinates ``elim`` of ``F = emb K emb^T + F0`` (``F_err`` bounds the
+        error of ``F0``; ``emb`` places ``K`` in ``F``'s coordinates) and return the Schur
+        complement on ``keep``, the pivot's inverse and the coupling ``C = F[elim, keep]``.
+        Counts the pivot; with bounds, propagates the errors (see module docstring)."""
+        P = F[:, elim][:, :, elim]
+        C = F[:, elim][:, :, keep]
+        R = F[:, keep][:, :, keep]
+        if self.err is None:
+            Pi = self._pivot(P)
+            X = mul(tr(C), Pi)
+            return R - mul(X, C), Pi, C
+        N = F.shape[-1]
+        sel_e = np.eye(N)[:, elim]
+        Ap = sel_e.T @ emb
+        EP = self.err.bound(Ap, Ap.T) + F_err[:, elim][:, :, elim] + gamma(2) * np.abs(P)
+        self._account(P, EP)
+        S, ES, Pi, _ = bschur(R, F_err[:, keep][:, :, keep], C, F_err[:, elim][:, :, keep],
+                              P, F_err[:, elim][:, :, elim] + gamma(2) * np.abs(P))
+        # transmission: dS = J^T dF J with J = sel_keep - sel_elim W, W = P^-1 C
+        W = Pi @ C
+        J = np.zeros((F.shape[0], N, len(keep)), dtype=W.dtype)
+        J[:, keep, :] = np.eye(len(keep))
+        J[:, elim, :] = -W
+        A = np.swapaxes(J, -1, -2) @ emb
+        self.err.step(A.real if not np.iscomplexobj(self.K) else A,
+                      np.swapaxes(A, -1, -2), _symmax(ES))
+        return S, Pi, C
+
     def _eliminate_trailing(self, keep: int):
         """Eliminate coordinates ``q[keep:]`` (after a change of basis)."""
+        nq = self.nq
+        kp, el = list(range(keep)), list(range(keep, nq))
         K = self.K
-        Kpp, Kpz = K[:, :keep, :keep], K[:, :keep, keep:]
-        Kzz = K[:, keep:, keep:]
-        Pi = self._pivot(Kzz)
-        X = mul(Kpz, Pi)
+        if self.ops is not None:
+            Kzp = K[:, keep:, :keep]
+        F_err = np.zeros(K.shape) if self.err is not None else None
+        Kn, Pi, C = self._schur_step(K, F_err, np.eye(nq), el, kp)
         if self.ops is not None:
             rz = self.r[:, keep:] if self.r is not None else None
-            self.ops.append(("E", Pi, K[:, keep:, :keep], rz))
-        self.K = Kpp - mul(X, tr(Kpz))
+            self.ops.append(("E", Pi, Kzp, rz))
         if self.r is not None:
-            self.r = self.r[:, :keep] - mul(X, self.r[:, keep:])
+            self.r = self.r[:, :keep] - mul(mul(tr(C), Pi), self.r[:, keep:])
+        self.K = Kn
         self.G = self.G[:, :keep]
 
     def _reduce(self):
-        """Eliminate coordinates invisible at the station (keep G full column rank)."""
-        u, sv, vt = np.linalg.svd(self.G)
-        rank = int(np.sum(sv > 1e-12 * max(1.0, sv[0])))
-        if rank == self.nq:
+        """Eliminate active coordinates invisible at the station (keep G full column rank)."""
+        nk = self.nk
+        Ga = self.G[:, nk:]
+        if Ga.shape[1] == 0:
             return
-        self._congruence(vt.T)
-        self._eliminate_trailing(rank)
+        u, sv, vt = np.linalg.svd(Ga)
+        rank = int(np.sum(sv > 1e-12 * max(1.0, sv[0])))
+        if rank == Ga.shape[1]:
+            return
+        T = np.eye(self.nq)
+        T[nk:, nk:] = vt.T
+        self._congruence(T)
+        self._eliminate_trailing(nk + rank)
 
     # --------------------------------------------------------------- primitives
-    def add_point(self, P):
-        """Add a point element's dynamic stiffness ``P`` (n, 2, 2) at the station."""
+    def add_point(self, P, E=None):
+        """Add a point dynamic stiffness ``P`` (n, d, d) at the station (bound ``E``)."""
         self.K = self.K + cmul(self.G.T, P, self.G)
+        if self.err is not None:
+            aG = np.abs(self.G)
+            e = gamma(self.d + 1) * np.abs(self.K)
+            if E is not None:
+                e = e + aG.T @ E @ aG
+            self.err.add(e)
 
     def add_load(self, f):
-        """Add generalized loads ``f`` (n, 2, nrhs) = applied ``[F, C]`` at the station."""
+        """Add generalized loads ``f`` (n, d, nrhs) = applied forces at the station."""
         self.r = self.r + cmul(self.G.T, f)
 
-    def add_count(self, J0):
-        """Add a member's clamped-clamped count."""
+    def add_count(self, J0, ok=None):
+        """Add a member's clamped-clamped count (and its certainty)."""
         if self.count is not None and J0 is not None:
             self.count = self.count + J0
+            if ok is not None:
+                self.certain = self.certain & ok
 
     def constrain(self, c):
         """Impose ``c . u = 0`` at the station (redundant constraints are ignored)."""
         row = np.asarray(c, dtype=float) @ self.G
-        if np.linalg.norm(row) <= 1e-12:
-            return
-        self._congruence(_null_space(row[None, :]))
+        nk = self.nk
+        ra, rk = row[nk:], row[:nk]
+        if np.linalg.norm(ra) <= 1e-12:
+            if np.linalg.norm(rk) <= 1e-12:
+                return
+            raise ModelError("a parallel branch constrains its own end station (a support "
+                             "before the first member of a branch)", field="branches")
+        N = _null_space(ra[None, :])
+        T = np.zeros((self.nq, self.nq - 1))
+        T[:nk, :nk] = np.eye(nk)
+        T[nk:, :nk] = -np.outer(ra, rk) / float(ra @ ra)
+        T[nk:, nk:] = N
+        self._congruence(T)
 
     def map(self, R, P=None):
         """Rigid link: add inertia ``P`` (in the old ``u``), then ``u_new = R u``."""
@@ -231,21 +389,25 @@ class SweepState:
             self.add_point(P)
         self.G = np.asarray(R, dtype=float) @ self.G
 
-    def release(self, k, dof=None):
-        """New rotation coordinate on the right (DOF ``dof``, default the kind's slope),
-        spring ``k`` (n,) or 0 to the old one."""
+    def release(self, k, dof=None, Ek=None):
+        """New coordinate for displacement ``dof`` (default the kind's slope) on the right,
+        joined by the impedance ``k`` (n,) (0: a pin) to the old one."""
         dof = self.kind.release if dof is None else dof
         nq = self.nq
         n = self.K.shape[0]
-        K = zeros((n, nq + 1, nq + 1), np.result_type(self.K, np.asarray(k)))
+        k = np.broadcast_to(np.asarray(k), (n,))
+        K = zeros((n, nq + 1, nq + 1), np.result_type(self.K, k))
         K[:, :nq, :nq] = self.K
         g = np.concatenate([-self.G[dof], [1.0]])
-        k = np.broadcast_to(np.asarray(k), (n,))
         gg = np.outer(g, g)
-        for i in range(nq + 1):
-            for j in range(nq + 1):
-                if gg[i, j] != 0.0:
-                    K[:, i, j] += gg[i, j] * k
+        nz = np.argwhere(gg != 0.0)
+        for i, j in nz:
+            K[:, i, j] += gg[i, j] * k
+        if self.err is not None:
+            emb = np.eye(nq + 1)[:, :nq]
+            ek = np.abs(k) * gamma(2) + (np.abs(Ek) if Ek is not None else 0.0)
+            self.err.step(emb, emb.T, np.abs(gg)[None] * ek[:, None, None] +
+                          gamma(2) * np.abs(K))
         self.K = K
         if self.r is not None:
             r = zeros((n, nq + 1, self.r.shape[2]), self.r.dtype)
@@ -260,54 +422,173 @@ class SweepState:
             self.ops.append(("X", nq))
         self._reduce()
 
-    def member(self, D, J0=None, pole_det=None):
-        """Two-node member with dynamic stiffness ``D`` (n, 4, 4) from the station onward.
+    def _add_pole(self, D, pole_det, d):
+        """Accumulate the member's pole factor (complex path, or when asked for)."""
+        if not self.poles:
+            return
+        if isinstance(pole_det, tuple):
+            ph, la = pole_det
+        else:
+            dab = pole_det if pole_det is not None else (
+                det2(D[:, :d, d:]) if d == 2 else np.linalg.det(D[:, :d, d:]))
+            la = np.abs(dab)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                ph = np.where(la > 0, dab / np.where(la > 0, la, 1.0), 0.0)
+                la = np.log(la)
+        self.pole_logdet = self.pole_logdet + la
+        self.pole_phase = self.pole_phase * ph
+
+    def member(self, D, J0=None, pole_det=None, *, E=None, J0_ok=None):
+        """Two-node member with dynamic stiffness ``D`` (n, 2d, 2d) from the station onward.
 
         ``pole_det`` (complex path): the entire function whose reciprocal carries the
-        member's poles, ``1 / det T_uf``; default ``det D_ab``. Composite members whose
-        internal clamped modes are not all poles of ``D_ab`` give their own.
+        member's poles, ``1 / det T_uf``, or its ``(phase, log|.|)``; default ``det D_ab``.
         """
-        G = self.G
         d = self.d
-        Daa, Dab = D[:, :d, :d], D[:, :d, d:]
-        Dbb = D[:, d:, d:]
-        self.add_count(J0)
-        if not self.lap.real:
-            if pole_det is not None:
-                dab = pole_det
-            elif d == 2:
-                dab = det2(Dab)
-            else:
-                dab = np.linalg.det(Dab)
-            adab = np.abs(dab)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                self.pole_logdet = self.pole_logdet + np.log(adab)
-                self.pole_phase = self.pole_phase * np.where(adab > 0, dab / np.where(
-                    adab > 0, adab, 1.0), 0.0)
-        if self.nq == 0:
+        self.add_count(J0, J0_ok)
+        self._add_pole(D, pole_det, d)
+        G = self.G
+        nq, nk = self.nq, self.nk
+        n = D.shape[0]
+        if nq == 0:
             if self.ops is not None:
                 self.ops.append(("X", 0))
-            self.K = Dbb
+            self.K = D[:, d:, d:]
+            if self.err is not None:
+                self.err = _Errors(n, d)
+                self.err.add(E[:, d:, d:] if E is not None else np.zeros(self.K.shape))
             if self.r is not None:
-                self.r = zeros((D.shape[0], d, self.r.shape[2]), self.r.dtype)
+                self.r = zeros((n, d, self.r.shape[2]), self.r.dtype)
+            self.G = np.eye(d)
+            return
+        # full matrix over [q (nq); u_b (d)]
+        Daa, Dab, Dbb = D[:, :d, :d], D[:, :d, d:], D[:, d:, d:]
+        dt = np.result_type(self.K, D)
+        F = zeros((n, nq + d, nq + d), dt)
+        if G.shape == (d, d) and np.array_equal(G, np.eye(d)):
+            F[:, :nq, :nq] = self.K + Daa
+            F[:, :nq, nq:] = Dab
         else:
-            if G.shape == (d, d) and np.array_equal(G, np.eye(d)):
-                P, C = self.K + Daa, Dab
-            else:
-                P = self.K + cmul(G.T, Daa, G)
-                C = cmul(G.T, Dab)             # (n, nq, 2)
-            Pi = self._pivot(P)
-            X = mul(tr(C), Pi)                 # (n, 2, nq)
-            if self.ops is not None:
-                self.ops.append(("M", Pi, C, self.r))
-            self.K = Dbb - mul(X, C)
-            if self.r is not None:
-                self.r = -mul(X, self.r)
+            F[:, :nq, :nq] = self.K + cmul(G.T, Daa, G)
+            F[:, :nq, nq:] = cmul(G.T, Dab)
+        F[:, nq:, :nq] = tr(F[:, :nq, nq:])
+        F[:, nq:, nq:] = Dbb
+        F_err = None
+        if self.err is not None:
+            aG = np.abs(G)
+            F_err = np.zeros((n, nq + d, nq + d))
+            ED = E if E is not None else np.zeros(D.shape)
+            F_err[:, :nq, :nq] = aG.T @ ED[:, :d, :d] @ aG + gamma(d + 1) * np.abs(F[:, :nq, :nq])
+            F_err[:, :nq, nq:] = aG.T @ ED[:, :d, d:] + gamma(d) * np.abs(F[:, :nq, nq:])
+            F_err[:, nq:, :nq] = tr(F_err[:, :nq, nq:])
+            F_err[:, nq:, nq:] = ED[:, d:, d:]
+        elim = list(range(nk, nq))
+        keep = list(range(nk)) + list(range(nq, nq + d))
+        emb = np.eye(nq + d)[:, :nq]
+        Kn, Pi, C = self._schur_step(F, F_err, emb, elim, keep)
+        if self.ops is not None:
+            self.ops.append(("M", Pi, C, self.r))
+        if self.r is not None:
+            rk = self.r[:, :nk]
+            ra = self.r[:, nk:]
+            X = mul(tr(C), Pi)
+            rn = -mul(X, ra)
+            rn[:, :nk] += rk
+            self.r = rn
+        self.K = Kn
+        Gn = np.zeros((d, nk + d))
+        Gn[:, nk:] = np.eye(d)
+        self.G = Gn
+
+    def try_full(self) -> bool:
+        """Express the state in the station's displacements (``G = I``) if it can be:
+        no kept or extra coordinates and ``G`` square and invertible (after rigid maps)."""
+        d = self.d
+        if self.nk or self.G.shape != (d, d) or self.ops is not None or self.r is not None:
+            return False
+        if np.array_equal(self.G, np.eye(d)):
+            return True
+        if abs(np.linalg.det(self.G)) < 1e-12:
+            return False
+        self._congruence(np.linalg.inv(self.G))
         self.G = np.eye(d)
+        return True
+
+    def member_transfer(self, T, Daa, *, ET=None, EDaa=None, pole_det=None):
+        """A short member (or group) given by its transfer matrix ``T`` (``[u; f]``,
+        (n, 2d, 2d)) and, for the count, its ``D_aa = T_uf^-1 T_uu``.
+
+        Riccati form (requires :meth:`try_full`): with ``f = K u`` at the station,
+        ``K_new = (T_fu + T_ff K)(T_uu + T_uf K)^-1``. For a member near the identity this
+        has no cancellation, unlike the stiffness form whose entries ``EI/h^3`` dwarf
+        the result. It eliminates the same pivot ``P = K + D_aa`` as the stiffness form:
+        its inertia enters the count and ``log|det P|`` the determinant.
+        """
+        d = self.d
+        K = self.K
+        Tuu, Tuf, Tfu, Tff = T[:, :d, :d], T[:, :d, d:], T[:, d:, :d], T[:, d:, d:]
+        Mm = Tuu + mul(Tuf, K)
+        N = Tfu + mul(Tff, K)
+        P = K + Daa
+        if self.err is None:
+            self._pivot(P)
+            Kn = np.linalg.solve(np.swapaxes(Mm, -1, -2), np.swapaxes(N, -1, -2))
+            self.K = 0.5 * (Kn + np.swapaxes(Kn, -1, -2))
+        else:
+            eye = np.eye(d)
+            EP = self.err.bound(eye, eye) + EDaa + gamma(2) * np.abs(P)
+            self._account(P, EP)
+            aK = np.abs(K)
+            Euu, Euf = ET[:, :d, :d], ET[:, :d, d:]
+            Efu, Eff = ET[:, d:, :d], ET[:, d:, d:]
+            Mi = np.linalg.inv(Mm)
+            Kn = N @ Mi
+            # first order: dK_new = (dN - K_new dM) M^-1, dN = dT_fu + dT_ff K + T_ff dK,
+            # dM = dT_uu + dT_uf K + T_uf dK: the old error passes through the member's own
+            # propagators A = T_ff - K_new T_uf and B = M^-1 (a sandwich)
+            A = Tff - Kn @ Tuf
+            aKn, aMi = np.abs(Kn), np.abs(Mi)
+            rnd = gamma(2 * d + 2) * (np.abs(Tfu) + np.abs(Tff) @ aK + aKn @ (
+                np.abs(Tuu) + np.abs(Tuf) @ aK))
+            fresh = (Efu + Eff @ aK + aKn @ (Euu + Euf @ aK) + rnd) @ aMi + \
+                gamma(2 * d + 2) * aKn
+            Kn = 0.5 * (Kn + np.swapaxes(Kn, -1, -2))
+            self.err.step(A, Mi, _symmax(fresh))
+            self.K = Kn
+        if self.poles:
+            self._add_pole(None, pole_det if pole_det is not None else
+                           (-1.0) ** d / (det2(Tuf) if d == 2 else np.linalg.det(Tuf)), d)
+
+    def release_full(self, Z, dof, EZ=None):
+        """A release in the full state (:meth:`try_full`): the old rotation ``theta_a`` is
+        eliminated at once (pivot ``K_ii + Z``) and the new one ``theta_b`` takes its place
+        -- the Schur complement, over ``[theta_a; v]`` (``v = u`` with ``theta_b`` at ``i``),
+        of ``F = E K E^T + Z (e_a - e_i)(e_a - e_i)^T`` where ``E`` puts ``u_i`` at
+        ``theta_a``."""
+        d = self.d
+        n = self.K.shape[0]
+        Z = np.broadcast_to(np.asarray(Z), (n,))
+        emb = np.zeros((d + 1, d))
+        emb[0, dof] = 1.0
+        for j in range(d):
+            if j != dof:
+                emb[j + 1, j] = 1.0
+        g = np.zeros(d + 1)
+        g[0], g[dof + 1] = 1.0, -1.0
+        gg = np.outer(g, g)
+        F = emb @ self.K @ emb.T + gg[None] * Z[:, None, None]
+        F_err = None
+        if self.err is not None:
+            ez = (np.abs(EZ) if EZ is not None else 0.0) + gamma(1) * np.abs(Z)
+            F_err = np.abs(gg)[None] * ez[:, None, None] + gamma(2) * np.abs(F)
+        keep = list(range(1, d + 1))
+        with np.errstate(all="ignore"):
+            S, _, _ = self._schur_step(F, F_err, emb, [0], keep)
+        self.K = S
 
     def back_substitute(self, q):
         """Given the coordinates ``q`` (n, nq, nrhs) at the current station, recover the
-        displacements ``u = [w, psi]`` at every marked station: ``{station: u}``."""
+        displacements ``u`` at every marked station: ``{station: u}`` (chain sweeps)."""
         out = {}
         for op in reversed(self.ops):
             kind = op[0]
@@ -327,7 +608,8 @@ class SweepState:
                 q = mul(Pi, rhs)
         return out
 
-    def member_partial(self, D, elastic, J0=None, P_rigid=None):
+    def member_partial(self, D, elastic, J0=None, P_rigid=None, *, E=None, J0_ok=None,
+                       pole_det=None):
         """A member whose DOFs ``elastic`` deform (dynamic stiffness ``D`` over them at both
         ends, (n, 2e, 2e)) while the others are carried rigidly (``u_b = u_a`` there, e.g.
         an axially rigid member), with the rigid part's inertia ``P_rigid`` (n, d, d)."""
@@ -335,24 +617,27 @@ class SweepState:
         e = len(elastic)
         rigid = [i for i in range(self.d) if i not in elastic]
         if P_rigid is not None:
-            self.add_point(P_rigid)
-        self.add_count(J0)
-        Daa, Dab, Dbb = D[:, :e, :e], D[:, :e, e:], D[:, e:, e:]
-        if not self.lap.real:
-            dab = np.linalg.det(Dab) if e != 2 else det2(Dab)
-            adab = np.abs(dab)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                self.pole_logdet = self.pole_logdet + np.log(adab)
-                self.pole_phase = self.pole_phase * np.where(adab > 0, dab / np.where(
-                    adab > 0, adab, 1.0), 0.0)
+            self.add_point(P_rigid, 4.0 * U * np.abs(P_rigid) if self.err is not None else None)
+        self.add_count(J0, J0_ok)
+        self._add_pole(D, pole_det, e)
         nq = self.nq
         n = self.K.shape[0]
         GE = self.G[elastic]
         K = zeros((n, nq + e, nq + e), np.result_type(self.K, D))
-        K[:, :nq, :nq] = self.K + cmul(GE.T, Daa, GE)
-        K[:, :nq, nq:] = cmul(GE.T, Dab)
+        K[:, :nq, :nq] = self.K + cmul(GE.T, D[:, :e, :e], GE)
+        K[:, :nq, nq:] = cmul(GE.T, D[:, :e, e:])
         K[:, nq:, :nq] = tr(K[:, :nq, nq:])
-        K[:, nq:, nq:] = Dbb
+        K[:, nq:, nq:] = D[:, e:, e:]
+        if self.err is not None:
+            aG = np.abs(GE)
+            ED = E if E is not None else np.zeros(D.shape)
+            EK = np.zeros((n, nq + e, nq + e))
+            EK[:, :nq, :nq] = aG.T @ ED[:, :e, :e] @ aG + gamma(e + 1) * np.abs(K[:, :nq, :nq])
+            EK[:, :nq, nq:] = aG.T @ ED[:, :e, e:]
+            EK[:, nq:, :nq] = tr(EK[:, :nq, nq:])
+            EK[:, nq:, nq:] = ED[:, e:, e:]
+            emb = np.eye(nq + e)[:, :nq]
+            self.err.step(emb, emb.T, EK)
         self.K = K
         if self.r is not None:
             r = zeros((n, nq + e, self.r.shape[2]), self.r.dtype)
@@ -371,7 +656,62 @@ class SweepState:
         for c in self.kind.boundary_rows(boundary):
             self.constrain(c)
         if self.nq:
-            self._pivot(self.K)
+            if self.err is not None:
+                eye = np.eye(self.nq)
+                self._account(self.K, self.err.bound(eye, eye) + gamma(2) * np.abs(self.K))
+            else:
+                self._pivot(self.K)
             self.K = self.K[:, :0, :0]
+            if self.err is not None:
+                self.err = _Errors(self.K.shape[0], 0)
             self.G = self.G[:, :0]
         return self
+
+
+@dataclass(frozen=True)
+class TwoPort:
+    """A sub-chain condensed to its end stations.
+
+    Attributes
+    ----------
+    D : ndarray (n, 2d, 2d)
+        Two-port dynamic stiffness over ``[u_a; u_b]``.
+    J0 : ndarray (n,) int or None
+        Clamped-clamped count (both end stations fixed).
+    E : ndarray or None
+        Rounding-error bound of ``D``.
+    certain : ndarray (n,) bool
+    entire : tuple
+        ``(phase, log|.|)`` of the sub-chain's entire clamped-clamped characteristic
+        function.
+    """
+
+    D: np.ndarray
+    J0: np.ndarray | None
+    E: np.ndarray | None
+    certain: np.ndarray
+    entire: np.ndarray | None
+
+
+def two_port(ops, lap, d, *, count=False, bound=False) -> TwoPort:
+    """Condense a sequence of operations to the two-port stiffness between its ends."""
+    from flexdyn.tmm.kinds import KINDS
+
+    kind = next(k for k in KINDS.values() if k.d == d)
+    st = SweepState(lap, None, count=count, kind=kind, bound=bound, keep=d, poles=True)
+    for op in ops:
+        op.apply(st, lap)
+    st._reduce()
+    nk = st.nk
+    Gk, Ga = st.G[:, :nk], st.G[:, nk:]
+    if Ga.shape[1] != d or np.linalg.matrix_rank(Ga, tol=1e-12) < d:
+        raise ModelError("a parallel branch must end with its displacements free (no support "
+                         "or fixed rotation at its end)", field="branches")
+    Gi = np.linalg.inv(Ga)
+    T = np.zeros((nk + d, 2 * d))
+    T[:nk, :d] = np.eye(nk)
+    T[nk:, :d] = -Gi @ Gk
+    T[nk:, d:] = Gi
+    st._congruence(T)
+    entire = (st.phase * np.conj(st.pole_phase), st.logdet - st.pole_logdet)
+    return TwoPort(D=st.K, J0=st.count, E=st.E, certain=st.certain, entire=entire)
