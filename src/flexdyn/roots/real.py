@@ -323,7 +323,7 @@ def certify_brackets(certified, brackets, *, lo: float, hi: float, j_lo: int, j_
                 widened += 1
             src = brackets[brk_of[i0]]
             out.append(Bracket(lower=a_, upper=b_, multiplicity=m, index=int(Js[p]),
-                               estimate=src.value if m == 1 else None))
+                               estimate=src.value if m == src.multiplicity else None))
         else:
             # eigenvalues outside the uncertified brackets, or merged brackets: enclose them
             # again with certified counts only

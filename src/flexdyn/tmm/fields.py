@@ -76,7 +76,8 @@ class BendingField:
         mass = self.rhoA * lap.s2
         if self.c:
             mass = mass + self.c * lap.s
-        return self.EI * f, self.kGA * f, mass, self.rhoI * lap.s2
+        kGA = self.kGA * f if math.isfinite(self.kGA) else math.inf
+        return self.EI * f, kGA, mass, self.rhoI * lap.s2
 
     def stiffness(self, lap, L, *, count=False, bound=False):
         """``D`` (and ``J0``; and ``E``, ``certain``) -- see module docstring."""

@@ -570,9 +570,12 @@ class Member(Op):
 class Composite(Op):
     """Branches (tuples of operations) joined at both end stations (parallel element).
 
-    The branches' two-port dynamic stiffnesses add; its clamped-clamped count is the sum
-    of the branches' (each branch with both end stations fixed is independent), computed
-    by the same sweep that condenses the branch to its ends.
+    In a sweep the branches are part of the global elimination
+    (:meth:`flexdyn.tmm.sweep.SweepState.fork_join`): every branch's interior is eliminated
+    with the chain, its end displacements are tied together, so the count needs no
+    clamped-clamped term of the element and nothing of it is a pole. Its two-port
+    dynamic stiffness (for its transfer matrix and energies) is the sum of the branches'
+    (:func:`flexdyn.tmm.sweep.two_port`).
     """
 
     branches: tuple
@@ -605,27 +608,7 @@ class Composite(Op):
         return tuple(res) if len(res) > 1 else D
 
     def apply(self, state, lap):
-        count = state.count is not None
-        parts = self.two_ports(lap, count=count, bound=state.bounded)
-        D = sum(p.D for p in parts)
-        J0 = sum(p.J0 for p in parts) if count else None
-        pole = None
-        if state.poles:
-            # each branch's clamped-clamped eigenvalues are poles of its two-port: remove
-            # them with the branch's entire clamped function
-            ph = np.ones(lap.n, dtype=complex)
-            la = np.zeros(lap.n)
-            for p in parts:
-                ph = ph * p.entire[0]
-                la = la + p.entire[1]
-            pole = (np.conj(ph), -la)
-        E = sum(p.E for p in parts) if state.bounded else None
-        ok = None
-        if state.bounded:
-            ok = np.ones(lap.n, bool)
-            for p in parts:
-                ok = ok & p.certain
-        state.member(D, J0, pole_det=pole, E=E, J0_ok=ok)
+        state.fork_join(self.branches, lap)
 
     def transfer(self, lap, kind):
         return transfer_from_stiffness(self.stiffness(lap))

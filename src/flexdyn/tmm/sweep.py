@@ -207,7 +207,7 @@ class SweepState:
         #   ("T", T)              q_old = T q_new
         #   ("E", Pi, Kzp, rz)    q_old = [q_new; Pi (rz - Kzp q_new)]
         #   ("X", nq)             q_old = q_new[:nq]
-        #   ("M", Pi, C, rq)      q_old = Pi (rq - C u_new)
+        #   ("M", Pi, C, rq, nk)  q_old = [q_new[:nk]; Pi (rq - C q_new)]
         #   ("S", k, G)           station k: u_k = G q
         self.ops = [] if record else None
 
@@ -291,6 +291,11 @@ class SweepState:
         P = F[:, elim][:, :, elim]
         C = F[:, elim][:, :, keep]
         R = F[:, keep][:, :, keep]
+        if not elim:
+            if self.err is not None:
+                A = np.eye(F.shape[-1])[:, keep].T @ emb
+                self.err.step(A, A.T, F_err[:, keep][:, :, keep])
+            return R, P, C
         if self.err is None:
             Pi = self._pivot(P)
             X = mul(tr(C), Pi)
@@ -368,12 +373,16 @@ class SweepState:
 
     def constrain(self, c):
         """Impose ``c . u = 0`` at the station (redundant constraints are ignored)."""
-        row = np.asarray(c, dtype=float) @ self.G
+        self.constrain_q(np.asarray(c, dtype=float) @ self.G)
+
+    def constrain_q(self, row):
+        """Impose ``row . q = 0`` on the coordinates; returns the change of basis ``T``
+        (``q = T p``) or ``None`` if the constraint was redundant."""
         nk = self.nk
         ra, rk = row[nk:], row[:nk]
         if np.linalg.norm(ra) <= 1e-12:
             if np.linalg.norm(rk) <= 1e-12:
-                return
+                return None
             raise ModelError("a parallel branch constrains its own end station (a support "
                              "before the first member of a branch)", field="branches")
         N = _null_space(ra[None, :])
@@ -382,6 +391,48 @@ class SweepState:
         T[nk:, :nk] = -np.outer(ra, rk) / float(ra @ ra)
         T[nk:, nk:] = N
         self._congruence(T)
+        return T
+
+    def fork_join(self, branches, lap):
+        """Branches (lists of operations) from the current station to a common one.
+
+        Every branch starts at the current station with all coordinates present so far
+        kept (so later branches and the rest of the chain still see them); its own
+        interior is eliminated as it goes. At the end the branches' end displacements are
+        tied together (constraints on the coordinates), the common end becomes the
+        station, and everything no longer visible there is eliminated. The parallel
+        element is thereby part of the global elimination: no two-port is formed, so
+        its branches' clamped-clamped frequencies are not poles of anything.
+        """
+        nk0 = self.nk
+        Ga = self.G.copy()
+        ends = []
+        for ops in branches:
+            nq = self.nq
+            self.nk = nq
+            G = np.zeros((self.d, nq))
+            G[:, :Ga.shape[1]] = Ga
+            self.G = G
+            for op in ops:
+                op.apply(self, lap)
+            ends.append(self.G.copy())
+        nq = self.nq
+        rows = []
+        ends = [np.hstack([E, np.zeros((self.d, nq - E.shape[1]))]) for E in ends]
+        for E in ends[1:]:
+            rows.extend(E - ends[0])
+        Gb = ends[0]
+        self.nk = nk0
+        self.G = Gb
+        rows = np.array(rows)
+        while rows.shape[0]:
+            r0, rows = rows[0], rows[1:]
+            if np.linalg.norm(r0) <= 1e-12 * max(1.0, np.abs(Gb).max()):
+                continue
+            T = self.constrain_q(r0)
+            if T is not None and rows.shape[0]:
+                rows = rows @ T
+        self._reduce()
 
     def map(self, R, P=None):
         """Rigid link: add inertia ``P`` (in the old ``u``), then ``u_new = R u``."""
@@ -487,7 +538,7 @@ class SweepState:
         emb = np.eye(nq + d)[:, :nq]
         Kn, Pi, C = self._schur_step(F, F_err, emb, elim, keep)
         if self.ops is not None:
-            self.ops.append(("M", Pi, C, self.r))
+            self.ops.append(("M", Pi, C, None if self.r is None else self.r[:, nk:], nk))
         if self.r is not None:
             rk = self.r[:, :nk]
             ra = self.r[:, nk:]
@@ -603,9 +654,9 @@ class SweepState:
             elif kind == "X":
                 q = q[:, :op[1]]
             elif kind == "M":
-                _, Pi, C, rq = op
+                _, Pi, C, rq, nk = op
                 rhs = -mul(C, q) if rq is None else rq - mul(C, q)
-                q = mul(Pi, rhs)
+                q = np.concatenate([q[:, :nk], mul(Pi, rhs)], axis=1)
         return out
 
     def member_partial(self, D, elastic, J0=None, P_rigid=None, *, E=None, J0_ok=None,
