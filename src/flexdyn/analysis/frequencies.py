@@ -16,7 +16,7 @@ kinematics and checked against the certified count just above zero.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -33,6 +33,14 @@ CERTIFICATE = ("Wittrick-Williams count on the exact dynamic stiffness with roun
 
 #: largest wave phase (rad) of a member for which double precision can certify counts
 PHASE_LIMIT = 1e11
+
+#: Relative perturbation of the model's inertias and stiffnesses that the rounding of the
+#: members' arguments amounts to (``lambda = (rhoA omega^2 L^4 / EI)^(1/4)``, ``x^2``, the
+#: Timoshenko series' alpha, beta, phi and ``s^2`` each carry a few ulps): the counts are
+#: exact for a model perturbed so, whose eigenvalues lie within half of it (min-max: a
+#: relative change ``e`` of every inertia or stiffness moves ``omega`` by at most ``e/2``);
+#: every enclosure is widened by that much.
+PARAMETER_ROUNDING = 64 * np.finfo(float).eps
 
 
 @dataclass(frozen=True)
@@ -245,6 +253,9 @@ def natural_frequencies(chain, *, count: int | None = None, omega_max: float | N
     brackets = refine_by_count(fast, brackets, rtol=rtol)
     brackets, widened = certify_brackets(certified, brackets, lo=lo, hi=hi, j_lo=r,
                                          j_hi=j_hi)
+    grow = 0.5 * PARAMETER_ROUNDING
+    brackets = [replace(b, lower=b.lower * (1.0 - grow), upper=b.upper * (1.0 + grow))
+                for b in brackets]
     omega, lower, upper, mult = [], [], [], []
     for b in brackets:
         for _ in range(b.multiplicity):

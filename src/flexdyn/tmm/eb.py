@@ -84,14 +84,18 @@ def eb_stiffness_normalized(mu, *, bound: bool = False):
     mu : ndarray (real or complex)
         ``-rhoA s^2 L^4 / EI``; positive real for undamped harmonic motion.
     bound : bool
-        Also return entrywise rounding-error bounds (same tuple layout). Every
-        numerator and the denominator ``delta`` are sums of products of factors whose
-        errors are bounded by ``eps * m`` (``m`` a magnitude of the factor; ``eps =
-        SAFETY (3 |lambda| + 8) u`` for the closed form, the argument's rounding being
-        amplified by ``|lambda|``; ``SAFETY 40 u`` for the series), so an entry
-        ``l^p N / delta`` is in error by at most
+        Also return entrywise rounding-error bounds (same tuple layout) of the entries
+        *at the computed* ``lambda``. Every numerator and the denominator ``delta`` are sums
+        of products of factors whose errors are bounded by ``eps * m`` (``m`` a magnitude
+        of the factor; ``eps = SAFETY 8 u`` for the closed form, ``SAFETY 40 u`` for the
+        series), so an entry ``l^p N / delta`` is in error by at most
         ``|l^p| eps (M_N + |N / delta| M_delta) / |delta|`` (see :mod:`flexdyn.tmm.bounds`).
         Near a clamped-clamped frequency ``delta -> 0`` and the bound grows, honestly.
+        The rounding of ``lambda`` itself (a few ulps, which the trigonometric functions
+        would amplify by ``lambda``) is *not* a forward error: the matrix at the computed
+        ``lambda`` is the exact matrix of the member with its mass per length changed by
+        a few ulps, and :mod:`flexdyn.analysis.frequencies` widens every enclosure by the
+        eigenvalue shift such perturbations can cause.
     """
     from flexdyn.tmm.bounds import SAFETY, U
 
@@ -150,7 +154,7 @@ def eb_stiffness_normalized(mu, *, bound: bool = False):
             d[k][big] = v.real if (real and np.iscomplexobj(v)) else v
         if bound:
             alam = np.abs(lam)
-            eps = SAFETY * (3.0 * alam + 8.0) * U
+            eps = SAFETY * 8.0 * U
             mE, mcs, m1 = np.abs(E), np.abs(ct) + np.abs(st), 1.0 + np.abs(E2)
             mtau = np.abs(tau)
             m_tau1 = 2.0 * m1 * mtau + 4.0 * mE * mcs
@@ -305,7 +309,7 @@ def eb_clamped_count(*, EI, rhoA, length, omega, certain: bool = False):
     J0 = (j - (1.0 - parity * sgn) / 2.0).astype(np.int64)
     if not certain:
         return J0
-    eps = SAFETY * (3.0 * lam + 8.0) * U
+    eps = SAFETY * 8.0 * U
     ok = np.abs(val) > eps * (4.0 * E + 2.0 * (1.0 + E * E))
     return J0, ok
 

@@ -13,9 +13,10 @@ program is re-expressed so that every sweep step is well conditioned:
   identity, so accurate) and which provably has no clamped-clamped frequency below the
   band (``J0 = 0``, :meth:`BendingField.group_bound`): a chain of many short stiff
   members in stiffness form would lose about ``(L/h)^4`` ulps;
-* with ``level = 2`` (the re-evaluation of a count whose sign was not certain) every long
-  member is cut into pieces below its first clamped-clamped frequency, so no member
-  matrix is near a pole;
+* a count whose sign was not certain is re-evaluated with the meeting node at another
+  fraction of the member (``level = 1``), then with every long member cut into pieces
+  below its first clamped-clamped frequency (``level = 2``), so no member matrix is near
+  a pole;
 * the two sweeps (from the left end and, on the mirrored program, from the right end)
   meet at a node inside the longest member, at its golden section, so the last pivot is
   not an end's condensed stiffness (whose poles crowd the high frequencies).
@@ -220,13 +221,53 @@ class Group(Op):
         return stiffness_from_uf(transfer_product(out))
 
     def transfer_uf(self, lap, *, bound=False):
-        """Transfer matrix of the elastic DOFs (product of the members')."""
-        from flexdyn.tmm.uniform import transfer_product
+        """Transfer matrix of the elastic DOFs (product of the members'), every member
+        and field evaluated at once (members stacked on a leading axis)."""
+        from flexdyn.tmm.fields import BendingField
+        from flexdyn.tmm.rod import rod_transfer
+        from flexdyn.tmm.uniform import chain_product, short_transfer
 
-        out = [m.elastic_transfer(lap, bound=bound) for m in self.members]
-        if bound:
-            return transfer_product([o[0] for o in out], [o[1] for o in out])
-        return transfer_product(out)
+        first = self.members[0]
+        el = first.elastic
+        pos = {i: k for k, i in enumerate(el)}
+        e = len(el)
+        m = len(self.members)
+        n = lap.n
+        L = np.array([mm.length for mm in self.members])[:, None]
+        dt = lap.dtype if not self.damped else complex
+        T = np.zeros((m, n, 2 * e, 2 * e), dtype=dt)
+        E = np.zeros((m, n, 2 * e, 2 * e)) if bound else None
+        for j, placed in enumerate(first.fields):
+            fs = [mm.fields[j].field for mm in self.members]
+            if isinstance(placed.field, BendingField):
+                EI = np.array([f.EI for f in fs])[:, None]
+                eta = np.array([f.eta for f in fs])[:, None]
+                fac = 1.0 + eta * lap.s[None, :] if np.any(eta) else 1.0
+                kGA = np.array([f.kGA for f in fs])[:, None]
+                kGAs = np.where(np.isfinite(kGA), kGA * fac, np.inf) if np.any(eta) else kGA
+                mass = np.array([f.rhoA for f in fs])[:, None] * lap.s2[None, :] + \
+                    np.array([f.c for f in fs])[:, None] * lap.s[None, :] \
+                    if any(f.c for f in fs) else \
+                    np.array([f.rhoA for f in fs])[:, None] * lap.s2[None, :]
+                rot = np.array([f.rhoI for f in fs])[:, None] * lap.s2[None, :]
+                out = short_transfer(EI=EI * fac, kGA=kGAs, mass_term=mass, rhoI_s2=rot,
+                                     length=L, bound=bound)
+            else:
+                EA = np.array([f.EA for f in fs])[:, None]
+                eta = np.array([f.eta for f in fs])[:, None]
+                fac = 1.0 + eta * lap.s[None, :] if np.any(eta) else 1.0
+                mass = np.array([f.rho for f in fs])[:, None] * lap.s2[None, :]
+                if any(f.c for f in fs):
+                    mass = mass + np.array([f.c for f in fs])[:, None] * lap.s[None, :]
+                out = rod_transfer(EA=EA * fac, mass_term=mass, length=L, bound=bound)
+            Tb, Eb = out if bound else (out, None)
+            idx = [pos[i] for i in placed.dofs] + [e + pos[i] for i in placed.dofs]
+            S = placed.signs()
+            r, c = np.ix_(idx, idx)
+            T[:, :, r, c] = Tb * S[:, None] * S[None, :]
+            if bound:
+                E[:, :, r, c] = Eb
+        return chain_product(T, E) if bound else chain_product(T)
 
     def apply(self, state, lap):
         bound = state.bounded
@@ -354,9 +395,13 @@ def _pieces_below_poles(op, lap):
     return min(p, 100000)
 
 
-def meeting_split(prog):
-    """The program with its longest member split at the golden section, the new node and
-    the map from old nodes to new ones."""
+#: meeting fractions: the golden section, and for re-evaluation another irrational one
+SPLITS = (GOLDEN, 1.0 - 1.0 / math.sqrt(2.0))
+
+
+def meeting_split(prog, fraction=GOLDEN):
+    """The program with its longest member split at ``fraction`` (the golden section by
+    default), the new node and the map from old nodes to new ones."""
     best, where = -1.0, None
     for i, op in enumerate(prog.ops):
         if op.is_member and getattr(op, "splittable", False) and op.length > best:
@@ -366,7 +411,7 @@ def meeting_split(prog):
     if where is None:
         return prog, max(1, n // 2) if n > 1 else n, nmap
     ops = list(prog.ops)
-    ops[where:where + 1] = list(ops[where].split(GOLDEN))
+    ops[where:where + 1] = list(ops[where].split(fraction))
     nmap[where + 1:] += 1
     nodes = tuple(int(nmap[k]) for k in prog.nodes)
     return prog.with_ops(ops, nodes), where + 1, nmap
@@ -374,8 +419,13 @@ def meeting_split(prog):
 
 @lru_cache(maxsize=512)
 def _split_for(prog, s2max, level, keep=()):
-    """Meeting split, then the computational form for the band (kept: the meeting node)."""
-    split, m, smap = meeting_split(prog)
+    """Meeting split, then the computational form for the band (kept: the meeting node).
+
+    Levels: 0 the golden meeting; 1 another meeting fraction (a member piece that happens
+    to sit near its clamped-clamped frequency at the golden split is not near it there);
+    2 that, and every long member in pieces below their first clamped-clamped frequency.
+    """
+    split, m, smap = meeting_split(prog, SPLITS[min(level, 1)])
     comp, cmap = computational(split, s2max, level, keep=tuple(sorted(
         {m} | {int(smap[k]) for k in keep})))
     full = np.array([cmap[smap[k]] for k in range(prog.n_ops + 1)])
@@ -457,7 +507,7 @@ def _meet(prog, lap, *, count, bound=False, level=0, s2max=None, poles=None):
     total.pole_phase = left.pole_phase * right.pole_phase
     if bound:
         aL, aR = np.abs(AL), np.abs(AR)
-        EF = left.err.bound(AL.T, AL) + right.err.bound(AR.T, AR) + \
+        EF = left.err.exact(AL.T, AL) + right.err.exact(AR.T, AR) + \
             gamma(AL.shape[0] + 2) * (aL.T @ np.abs(left.K) @ aL + aR.T @ np.abs(right.K) @ aR)
         total._account(final, np.maximum(EF, np.swapaxes(EF, -1, -2)))
     else:
@@ -504,9 +554,15 @@ def count_below(prog, omega, *, certify=False, ratio=False):
     def band(sub, s2max, idx):
         good = run(sub, s2max, idx)
         if certify:
-            redo = np.flatnonzero(~ok[idx])
-            if redo.size:
-                run(sub.take(redo), s2max, idx[redo], level=2)
+            # re-evaluate what is not certain in better-conditioned forms; keep the best
+            for level in (1, 2):
+                redo = np.flatnonzero(~ok[idx])
+                if not redo.size:
+                    break
+                old = (out[idx[redo]].copy(), rat[idx[redo]].copy())
+                run(sub.take(redo), s2max, idx[redo], level=level)
+                worse = ~ok[idx[redo]] & (rat[idx[redo]] > old[1])
+                out[idx[redo][worse]], rat[idx[redo][worse]] = old[0][worse], old[1][worse]
             return
         bad = ~good
         nudge = 1.0

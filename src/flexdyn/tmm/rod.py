@@ -15,9 +15,10 @@ strictly below ``omega`` (``x`` real). The transfer matrix of ``[u, N]`` (short 
 grouped by the sweep) is summed from the series of ``cos x`` and ``sin x / x`` in ``x^2``.
 
 With ``bound=True`` entrywise error bounds follow the rules of :mod:`flexdyn.tmm.bounds`:
-``eps = SAFETY (3 |x| + 8) u`` on every factor of the closed form, ``SAFETY 40 u`` on
-the series, divided by the magnitude of the denominator (``sin x``), so that near a
-clamped-clamped frequency the bound grows honestly.
+``eps = SAFETY 8 u`` on every factor of the closed form, ``SAFETY 40 u`` on the series,
+divided by the magnitude of the denominator (``sin x``), so that near a clamped-clamped
+frequency the bound grows honestly. They hold at the computed ``x``; its own rounding is
+a perturbation of the rod's inertia by a few ulps (see :mod:`flexdyn.tmm.eb`).
 """
 
 from __future__ import annotations
@@ -105,7 +106,7 @@ def _xcot_xcsc(x2, bound=False):
             csc[big] = x * 2j * e1 / den
             if bound:
                 ax = np.abs(x)
-                eps = SAFETY * (3.0 * ax + 8.0) * U
+                eps = SAFETY * 8.0 * U
                 md = np.abs(t) + 1.0
                 ad = np.abs(den)
                 ec[big] = eps * ax * (np.abs(t) + 1.0 + np.abs((t + 1) / den) * md) / ad
@@ -122,7 +123,7 @@ def _xcot_xcsc(x2, bound=False):
                 out_c[~neg] = x * cx / sx
                 out_s[~neg] = x / sx
                 if bound:
-                    eps = SAFETY * (3.0 * x + 8.0) * U
+                    eps = SAFETY * 8.0 * U
                     err_c[~neg] = eps * x * (1.0 + np.abs(cx / sx)) / np.abs(sx)
                     err_s[~neg] = eps * x * (1.0 + 1.0 / np.abs(sx)) / np.abs(sx)
             if np.any(neg):
@@ -132,7 +133,7 @@ def _xcot_xcsc(x2, bound=False):
                 out_c[neg] = y * (1 + e) / (1 - e)
                 out_s[neg] = y * 2 * np.exp(-y) / (1 - e)
                 if bound:
-                    eps = SAFETY * (3.0 * y + 8.0) * U
+                    eps = SAFETY * 8.0 * U
                     err_c[neg] = eps * np.abs(out_c[neg]) * 4.0
                     err_s[neg] = eps * np.abs(out_s[neg]) * 4.0
             cot[big], csc[big] = out_c, out_s
@@ -211,7 +212,7 @@ def rod_transfer(*, EA, mass_term, length, bound=False):
     ``T = [[cos x, L sinc x / EA], [-EA x^2 sinc x / L, cos x]]`` with ``x^2 = -m L^2/EA``
     (``cos`` and ``sinc`` as series in ``x^2``, exact for any complex ``x^2``).
     """
-    L = float(length)
+    L = np.asarray(length, dtype=float)
     EA = np.asarray(EA)
     x2 = -np.asarray(mass_term) * L * L / EA
     c = _poly(_COS, x2)

@@ -99,39 +99,68 @@ def _symmax(E):
 
 
 class _Errors:
-    """Local errors propagated by exact sandwich products (see module docstring)."""
+    """Local errors and the sandwich maps of every step (see module docstring).
+
+    ``steps[j] = (A_j, B_j, e_j)``: step ``j`` maps ``K -> A_j K B_j`` and adds a fresh
+    error bounded by ``e_j``. The bound of ``C K D`` after the last step is the backward
+    sum ``sum_j |C A_n ... A_{j+1}| e_j |B_{j+1} ... B_n D|`` (exact products, one
+    absolute value per term), computed in one backward pass. A running entrywise bound
+    ``fwd`` (absolute values at every step: cheap, but pessimistic through long chains)
+    screens the intermediate pivots; when it cannot certify one, the exact pass is done
+    and ``fwd`` is refreshed from it.
+    """
+
+    REFRESH = 16
 
     def __init__(self, n, nq):
-        self.terms = []                 # [L (.., nq_cur, m), e (n, m, m), R (.., m, nq_cur)]
-        self.fresh = np.zeros((n, nq, nq))
+        self.steps = [[None, None, np.zeros((n, nq, nq))]]
+        self.fwd = np.zeros((n, nq, nq))
+        self.since = 0
 
     def step(self, A, B, e):
         """``K_new = A K B`` (+ a new local error ``e``); ``A``/``B`` may be 2-D or batched."""
-        if np.any(self.fresh):
-            m = self.fresh.shape[-1]
-            eye = np.eye(m)
-            self.terms.append([eye, self.fresh, eye])
-        for t in self.terms:
-            t[0] = A @ t[0]
-            t[2] = t[2] @ B
-        self.fresh = np.array(e, dtype=float, copy=True)
+        e = np.array(e, dtype=float, copy=True)
+        self.steps.append([A, B, e])
+        self.fwd = np.abs(A) @ self.fwd @ np.abs(B) + e
+        self.since += 1
+        if self.since >= self.REFRESH:
+            self.refresh()
 
     def add(self, e):
         """A local error with no change of coordinates."""
-        self.fresh = self.fresh + e
+        self.steps[-1][2] = self.steps[-1][2] + e
+        self.fwd = self.fwd + e
 
-    def bound(self, A=None, B=None):
-        """Entrywise bound of ``A dK B`` (of ``dK`` itself without ``A``, ``B``)."""
-        total = self.fresh if A is None else np.abs(A) @ self.fresh @ np.abs(B)
-        for L, e, R in self.terms:
-            LL, RR = (L, R) if A is None else (A @ L, R @ B)
-            total = total + np.abs(LL) @ e @ np.abs(RR)
+    def exact(self, C=None, D=None):
+        """Bound of ``C dK D`` (of ``dK`` without ``C``, ``D``) by the backward pass."""
+        L, R = C, D
+        total = None
+        for A, B, e in reversed(self.steps):
+            term = e if L is None else np.abs(L) @ e @ np.abs(R)
+            total = term if total is None else total + term
+            if A is None:
+                break
+            L = A if L is None else L @ A
+            R = B if R is None else B @ R
         return total
+
+    def refresh(self):
+        self.fwd = np.minimum(self.fwd, self.exact())
+        self.since = 0
+
+    def bound(self, C=None, D=None):
+        """The exact bound (see :meth:`exact`)."""
+        return self.exact(C, D)
+
+    def screen(self, C, D):
+        """The cheap (running) bound of ``C dK D``."""
+        return np.abs(C) @ self.fwd @ np.abs(D)
 
     def copy(self):
         new = _Errors.__new__(_Errors)
-        new.terms = [list(t) for t in self.terms]
-        new.fresh = self.fresh
+        new.steps = [list(t) for t in self.steps]
+        new.fwd = self.fwd
+        new.since = self.since
         return new
 
 
@@ -247,6 +276,19 @@ class SweepState:
         self.logdet = self.logdet + la
         self.phase = self.phase * ph
 
+    def _account_screened(self, P, C, D, local):
+        """Account for a pivot ``P = C K D + (local)``: its bound from the running screen
+        if that certifies it, else from the exact backward pass."""
+        if self.count is None:
+            self._account(P, self.err.screen(C, D) + local)
+            return
+        EP = self.err.screen(C, D) + local
+        neg, ok, r = inertia_certain(P, EP, ratio=True)
+        if not np.all(ok):
+            EP = self.err.exact(C, D) + local
+            self.err.refresh()
+        self._account(P, EP)
+
     def _pivot(self, P):
         """Account for the elimination of pivot block ``P`` (no bounds); return its inverse."""
         m = P.shape[-1]
@@ -303,8 +345,8 @@ class SweepState:
         N = F.shape[-1]
         sel_e = np.eye(N)[:, elim]
         Ap = sel_e.T @ emb
-        EP = self.err.bound(Ap, Ap.T) + F_err[:, elim][:, :, elim] + gamma(2) * np.abs(P)
-        self._account(P, EP)
+        local = F_err[:, elim][:, :, elim] + gamma(2) * np.abs(P)
+        self._account_screened(P, Ap, Ap.T, local)
         S, ES, Pi, _ = bschur(R, F_err[:, keep][:, :, keep], C, F_err[:, elim][:, :, keep],
                               P, F_err[:, elim][:, :, elim] + gamma(2) * np.abs(P))
         # transmission: dS = J^T dF J with J = sel_keep - sel_elim W, W = P^-1 C
@@ -587,8 +629,7 @@ class SweepState:
             self.K = 0.5 * (Kn + np.swapaxes(Kn, -1, -2))
         else:
             eye = np.eye(d)
-            EP = self.err.bound(eye, eye) + EDaa + gamma(2) * np.abs(P)
-            self._account(P, EP)
+            self._account_screened(P, eye, eye, EDaa + gamma(2) * np.abs(P))
             aK = np.abs(K)
             Euu, Euf = ET[:, :d, :d], ET[:, :d, d:]
             Efu, Eff = ET[:, d:, :d], ET[:, d:, d:]

@@ -45,7 +45,7 @@ from flexdyn.tmm.small import empty, inv2, mul, neg_count_sym2
 
 __all__ = ["timoshenko_dynamic_stiffness", "timoshenko_transfer", "doublings_needed",
            "stiffness_from_uf", "transfer_product", "piece_ok", "daa_from_uf",
-           "timoshenko_log_det_tuf"]
+           "timoshenko_log_det_tuf", "short_transfer", "chain_product"]
 
 _NSERIES = 24
 _PERM = [0, 1, 3, 2]           # [w, psi, M, V] <-> [w, psi, V, M] (an involution)
@@ -446,6 +446,44 @@ def timoshenko_transfer(*, EI, kGA, mass_term, rhoI_s2, length, bound=False):
         aS = np.abs(S)
         return T, E * aS[..., :, None] / aS[..., None, :] + 4.0 * SAFETY * U * np.abs(T)
     return T
+
+
+def short_transfer(*, EI, kGA, mass_term, rhoI_s2, length, bound=False):
+    """Transfer matrices of many short members at once (phase at most one: a single
+    series piece each, no squaring). All arguments broadcast to ``(m, n)`` (members x
+    frequencies), ``length`` to ``(m, 1)``; returns ``(m, n, 4, 4)`` in ``[w, psi, V, M]``."""
+    EI = np.asarray(EI)
+    L = np.asarray(length, dtype=float)
+    alpha = np.asarray(mass_term) * L**4 / EI
+    beta = np.asarray(rhoI_s2) * L**2 / EI
+    phi = (EI / (np.asarray(kGA) * L**2)) * np.ones_like(alpha)
+    alpha, beta, phi = np.broadcast_arrays(alpha, beta, phi)
+    out = _piece_transfer(alpha, beta, phi, bound=bound)
+    T, E = out if bound else (out, None)
+    S = _scale(L, EI, np.ones_like(alpha))
+    T = T * S[..., :, None] / S[..., None, :]
+    if bound:
+        aS = np.abs(S)
+        return T, E * aS[..., :, None] / aS[..., None, :] + 4.0 * SAFETY * U * np.abs(T)
+    return T
+
+
+def chain_product(T, E=None):
+    """``T[m-1] @ ... @ T[0]`` for a stack ``(m, n, k, k)`` (pairwise tree), with bounds."""
+    while T.shape[0] > 1:
+        odd = T.shape[0] % 2
+        last = T[-1:] if odd else None
+        lastE = E[-1:] if (odd and E is not None) else None
+        hi, lo = T[1:T.shape[0] - odd:2], T[0:T.shape[0] - odd:2]
+        if E is None:
+            T = mul(hi, lo)
+        else:
+            T, E = bmul(hi, E[1:E.shape[0] - odd:2], lo, E[0:E.shape[0] - odd:2])
+        if odd:
+            T = np.concatenate([T, last], axis=0)
+            if E is not None:
+                E = np.concatenate([E, lastE], axis=0)
+    return (T[0], E[0]) if E is not None else T[0]
 
 
 def transfer_product(Ts, Es=None):
