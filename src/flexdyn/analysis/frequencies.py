@@ -23,7 +23,7 @@ import numpy as np
 from flexdyn.errors import InputError, ModelError, NumericalError
 from flexdyn.roots.real import bisect_by_count, certify_brackets, illinois, refine_by_count
 from flexdyn.tmm.laplace import Laplace
-from flexdyn.tmm.program import count_below, entire_characteristic
+from flexdyn.tmm.program import count_below, real_characteristic
 
 __all__ = ["natural_frequencies", "NaturalFrequencies", "PHASE_LIMIT"]
 
@@ -139,8 +139,7 @@ def _counter(prog):
     def value(w):
         w = np.asarray(w, dtype=float)
         state["n"] += w.size
-        ph, la = entire_characteristic(prog, Laplace.from_omega(w))
-        return np.real(ph), la
+        return real_characteristic(prog, w)
 
     return fast, certified, value, state
 

@@ -489,6 +489,30 @@ def _edge(b):
     return 0.0 if b <= -10**6 else 4.0 ** (b + 1)
 
 
+@lru_cache(maxsize=512)
+def kernel_plan(prog, s2max, level):
+    """The compiled kernel's description of the band's computational form, or ``None``
+    when the kernel does not cover it (see :mod:`flexdyn.tmm.kernel`)."""
+    from flexdyn.tmm import kernel
+
+    comp, mirror, m, _ = _split_for(prog, s2max, level)
+    if not kernel.enabled(comp.n_ops):
+        return None
+    try:
+        encl, encr = kernel.encode(comp), kernel.encode(mirror)
+    except kernel.Unsupported:
+        return None
+    lap = Laplace.from_omega(np.array([math.sqrt(max(s2max, 1e-300)) * 0.7]))
+    with np.errstate(all="ignore"):
+        left = sweep_to(comp, lap, stop=m)
+        right = sweep_to(mirror, lap, stop=comp.n_ops - m)
+    AL, AR = _intersection(left, right)
+    K = prog.kind
+    rows = lambda side: np.array(K.boundary_rows(side), dtype=float).reshape(-1, K.d)  # noqa
+    return (K.d, encl, encr, m, comp.n_ops - m, rows(comp.left), rows(mirror.left),
+            np.ascontiguousarray(AL), np.ascontiguousarray(AR))
+
+
 def _meet(prog, lap, *, count, bound=False, level=0, s2max=None, poles=None):
     """Both sweeps to the meeting node of the band's computational form, combined."""
     comp, mirror, m, _ = _split_for(prog, s2max, level)
@@ -543,6 +567,17 @@ def count_below(prog, omega, *, certify=False, ratio=False):
     lap = Laplace.from_omega(omega)
 
     def run(sub, s2max, idx, level=0):
+        plan = kernel_plan(prog, s2max, level) if not prog.damped else None
+        if plan is not None:
+            from flexdyn.tmm.kernel import count_batch
+
+            with np.errstate(all="ignore"):
+                c, okk, r, _, fl = count_batch(plan, sub.s.imag, bound=certify)
+            good = np.isfinite(fl)
+            out[idx] = c
+            ok[idx] = okk & good
+            rat[idx] = np.where(good, r, np.inf)
+            return good
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             st = _meet(prog, sub, count=True, bound=certify, level=level, s2max=s2max)
         good = np.isfinite(st.logdet)
@@ -580,6 +615,30 @@ def count_below(prog, omega, *, certify=False, ratio=False):
     if certify:
         return (out, ok, rat) if ratio else (out, ok)
     return out
+
+
+def real_characteristic(prog, omega):
+    """``(sign, log|F|)`` of the entire characteristic function on the undamped path at
+    ``omega`` (the compiled kernel where it applies, else :func:`entire_characteristic`)."""
+    omega = np.asarray(omega, dtype=float)
+    sg = np.ones(omega.shape)
+    la = np.zeros(omega.shape)
+    lap = Laplace.from_omega(omega)
+
+    def band(sub, s2max, idx):
+        plan = kernel_plan(prog, s2max, 0) if not prog.damped else None
+        if plan is not None:
+            from flexdyn.tmm.kernel import count_batch
+
+            with np.errstate(all="ignore"):
+                _, _, _, fs, fl = count_batch(plan, sub.s.imag, bound=False)
+            sg[idx], la[idx] = fs, fl
+            return
+        ph, lg = entire_characteristic(prog, sub, s2max=s2max)
+        sg[idx], la[idx] = np.real(ph), lg
+
+    _by_band(prog, lap, band)
+    return sg, la
 
 
 def characteristic(prog, lap: Laplace, *, level=0):
@@ -916,4 +975,5 @@ def replace_ops(prog, fn):
     return prog.with_ops(new, tuple(nodes_map[k] for k in prog.nodes)), nodes_map
 
 
-__all__ += ["replace_ops", "computational", "meeting_split"]
+__all__ += ["replace_ops", "computational", "meeting_split", "real_characteristic",
+            "kernel_plan"]

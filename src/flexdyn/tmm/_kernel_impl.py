@@ -1,0 +1,1078 @@
+"""Numba implementation of the count kernel (see :mod:`flexdyn.tmm.kernel`).
+
+One frequency at a time, real arithmetic (undamped path). Every function mirrors a
+numpy function of :mod:`flexdyn.tmm` (named in its docstring); the bound rules are those
+of :mod:`flexdyn.tmm.bounds`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+U = 2.0**-53
+SAFETY = 2.0
+NQ = 8
+MAXSTEPS = 4096
+POINT, POINTZ, MAP, RELEASE, CONSTRAIN, MEMBER, GROUP = 0, 1, 2, 3, 4, 5, 6
+F_BEND, F_ROD = 0, 1
+_NT = 10          # EB power series terms
+_NS = 24          # Timoshenko exponential series terms
+_NR = 20          # rod series terms
+
+
+@njit(cache=True)
+def gamma(k):
+    return SAFETY * k * U / (1.0 - k * U)
+
+
+# ------------------------------------------------------------------- small matrices
+@njit(cache=True)
+def inv(A):
+    n = A.shape[0]
+    if n == 1:
+        out = np.empty((1, 1))
+        out[0, 0] = 1.0 / A[0, 0]
+        return out
+    if n == 2:
+        det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
+        out = np.empty((2, 2))
+        out[0, 0] = A[1, 1] / det
+        out[1, 1] = A[0, 0] / det
+        out[0, 1] = -A[0, 1] / det
+        out[1, 0] = -A[1, 0] / det
+        return out
+    return np.linalg.inv(A)
+
+
+@njit(cache=True)
+def slogdet(A):
+    n = A.shape[0]
+    if n == 0:
+        return 1.0, 0.0
+    if n == 1:
+        v = A[0, 0]
+    elif n == 2:
+        v = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
+    else:
+        s, la = np.linalg.slogdet(A)
+        return s, la
+    if v == 0.0:
+        return 0.0, -np.inf
+    return (1.0 if v > 0 else -1.0), math.log(abs(v))
+
+
+@njit(cache=True)
+def inertia(P, EP):
+    """(negatives, certain, ratio) -- :func:`flexdyn.tmm.bounds.inertia_certain`."""
+    m = P.shape[0]
+    if m == 0:
+        return 0, True, 0.0
+    s = np.empty(m)
+    for i in range(m):
+        a = abs(P[i, i])
+        s[i] = 1.0 / math.sqrt(a) if a > 0 else 1.0
+    Ps = np.empty((m, m))
+    Es2 = 0.0
+    Pn2 = 0.0
+    for i in range(m):
+        for j in range(m):
+            v = 0.5 * (P[i, j] + P[j, i]) * s[i] * s[j]
+            Ps[i, j] = v
+            e = EP[i, j] * s[i] * s[j]
+            Es2 += e * e
+            Pn2 += v * v
+    if not (math.isfinite(Es2) and math.isfinite(Pn2)):
+        return 0, False, np.inf
+    if m == 1:
+        lam0 = Ps[0, 0]
+        lmin = abs(lam0)
+        neg = 1 if lam0 < 0 else 0
+    elif m == 2:
+        tr = 0.5 * (Ps[0, 0] + Ps[1, 1])
+        df = 0.5 * (Ps[0, 0] - Ps[1, 1])
+        r = math.sqrt(df * df + Ps[0, 1] * Ps[0, 1])
+        l1, l2 = tr - r, tr + r
+        neg = (1 if l1 < 0 else 0) + (1 if l2 < 0 else 0)
+        lmin = min(abs(l1), abs(l2))
+    else:
+        lam = np.linalg.eigvalsh(Ps)
+        neg = 0
+        lmin = np.inf
+        for v in lam:
+            if v < 0:
+                neg += 1
+            lmin = min(lmin, abs(v))
+    margin = math.sqrt(Es2) + gamma(4 * m) * math.sqrt(Pn2)
+    ratio = margin / lmin if lmin > 0 else np.inf
+    return neg, ratio < 1.0, ratio
+
+
+@njit(cache=True)
+def absm(A):
+    return np.abs(A)
+
+
+# --------------------------------------------------------------------- EB closed form
+@njit(cache=True)
+def _fact(n):
+    f = 1.0
+    for k in range(2, n + 1):
+        f *= k
+    return f
+
+
+@njit(cache=True)
+def _eb_series(mu, absval):
+    """The seven series of :mod:`flexdyn.tmm.eb` at ``mu`` (``absval``: |coefficients|)."""
+    out = np.zeros(7)
+    p = 1.0
+    for k in range(_NT):
+        c = np.empty(7)
+        c[0] = -((-4.0) ** (k + 1)) / _fact(4 * k + 4)
+        c[1] = (-1.0) ** k * 2.0 ** (2 * k + 1) / _fact(4 * k + 1)
+        c[2] = (-1.0) ** k * 2.0 ** (2 * k + 1) / _fact(4 * k + 2)
+        c[3] = 2.0 / _fact(4 * k + 1)
+        c[4] = 2.0 / _fact(4 * k + 2)
+        c[5] = (-1.0) ** k * 2.0 ** (2 * k + 2) / _fact(4 * k + 3)
+        c[6] = 2.0 / _fact(4 * k + 3)
+        for i in range(7):
+            out[i] += (abs(c[i]) if absval else c[i]) * p
+        p *= mu
+    return out
+
+
+@njit(cache=True)
+def eb_member(EI, rhoA, L, w, bound):
+    """Dynamic stiffness (4x4), its bound, J0, J0 certain, log|det T_uf|, its sign --
+    :func:`flexdyn.tmm.eb.eb_dynamic_stiffness`, ``eb_clamped_count``, ``eb_log_det_tuf``."""
+    mu = rhoA * w * w * L**4 / EI
+    lam = mu**0.25
+    d = np.empty(6)
+    e = np.zeros(6)
+    if lam <= 1.5:
+        ser = _eb_series(mu, False)
+        den = ser[0]
+        vals = (ser[1], ser[2], -ser[3], ser[4], ser[5], ser[6])
+        for k in range(6):
+            d[k] = vals[k] / den
+        if bound:
+            mag = _eb_series(abs(mu), True)
+            eps = SAFETY * 40.0 * U
+            for k in range(6):
+                e[k] = eps * (mag[k + 1] + abs(d[k]) * mag[0]) / abs(den)
+        ldt = math.log(abs(den / 2.0))
+        sdt = 1.0 if den > 0 else -1.0
+    else:
+        E = math.exp(-lam)
+        E2 = E * E
+        ct = math.cos(lam)
+        st = math.sin(lam)
+        den = 2.0 * E - ct * (1.0 + E2)
+        one_p, one_m = 1.0 + E2, 1.0 - E2
+        l1, l2, l3 = lam, lam * lam, lam * lam * lam
+        pw = (l3, l2, -l3, l2, l1, l1)
+        nums = (ct * one_m + st * one_p, st * one_m, one_m + 2.0 * E * st,
+                one_p - 2.0 * E * ct, st * one_p - ct * one_m, one_m - 2.0 * E * st)
+        for k in range(6):
+            d[k] = pw[k] * nums[k] / den
+        if bound:
+            eps = SAFETY * 8.0 * U
+            mcs = abs(ct) + abs(st)
+            m1 = 1.0 + E2
+            mt1 = 2.0 * m1 + 4.0 * E * mcs
+            mags = (4.0 * mcs * m1, 2.0 * mcs * m1, mt1, mt1, 4.0 * mcs * m1, mt1)
+            mden = 4.0 * E + 2.0 * mcs * m1
+            for k in range(6):
+                e[k] = abs(pw[k]) * eps * (mags[k] + abs(nums[k] / den) * mden) / abs(den) \
+                    + eps * abs(d[k])
+        ldt = lam + math.log(abs(den)) - math.log(4.0) - 4.0 * math.log(lam)
+        sdt = 1.0 if den > 0 else -1.0
+    ldt += math.log(L**4 / (EI * EI))
+    k3, k2, k1 = EI / L**3, EI / L**2, EI / L
+    kk = (k3, k2, k3, k2, k1, k1)
+    D = np.empty((4, 4))
+    ED = np.empty((4, 4))
+    a, b, c, f4, f, g = (k3 * d[0], k2 * d[1], k3 * d[2], k2 * d[3], k1 * d[4], k1 * d[5])
+    _place(D, a, b, c, f4, f, g, True)
+    if bound:
+        ev = np.empty(6)
+        vals2 = (a, b, c, f4, f, g)
+        for k in range(6):
+            ev[k] = kk[k] * e[k] + 8.0 * U * abs(vals2[k])
+        _place(ED, ev[0], ev[1], ev[2], ev[3], ev[4], ev[5], False)
+    else:
+        ED[:, :] = 0.0
+    # J0 (Williams-Wittrick) from the sign of the scaled denominator
+    j = int(math.floor(lam / math.pi))
+    Ej = math.exp(-lam)
+    val = 2.0 * Ej - math.cos(lam) * (1.0 + Ej * Ej)
+    sgn = 1.0 if val > 0 else (-1.0 if val < 0 else 0.0)
+    parity = 1.0 if j % 2 == 0 else -1.0
+    J0 = int(j - (1.0 - parity * sgn) / 2.0)
+    ok = abs(val) > SAFETY * 8.0 * U * (4.0 * Ej + 2.0 * (1.0 + Ej * Ej))
+    return D, ED, J0, ok, ldt, sdt
+
+
+@njit(cache=True)
+def _place(D, a, b, c, e, f, g, sign):
+    s = -1.0 if sign else 1.0
+    D[0, 0] = a
+    D[0, 1] = b
+    D[0, 2] = c
+    D[0, 3] = e
+    D[1, 1] = f
+    D[1, 2] = s * e
+    D[1, 3] = g
+    D[2, 2] = a
+    D[2, 3] = s * b
+    D[3, 3] = f
+    for i in range(4):
+        for k in range(i):
+            D[i, k] = D[k, i]
+
+
+# ------------------------------------------------------------------------ rod closed form
+@njit(cache=True)
+def _bern_coefs():
+    # x cot x and x csc x series coefficients (first _NR), computed once per call site
+    cot = np.array([1.0, -1.0 / 3, -1.0 / 45, -2.0 / 945, -1.0 / 4725, -2.0 / 93555,
+                    -1382.0 / 638512875, -4.0 / 18243225, -3617.0 / 162820783125,
+                    -87734.0 / 38979295480125])
+    csc = np.array([1.0, 1.0 / 6, 7.0 / 360, 31.0 / 15120, 127.0 / 604800, 73.0 / 3421440,
+                    1414477.0 / 653837184000, 8191.0 / 37362124800,
+                    16931177.0 / 762187345920000, 5749691557.0 / 2554547108585472000])
+    return cot, csc
+
+
+@njit(cache=True)
+def rod_member(EA, rho, L, w, bound):
+    """2x2 dynamic stiffness, bound, J0, certain, log|det T_uf|, sign --
+    :func:`flexdyn.tmm.rod.rod_dynamic_stiffness` and friends (real x)."""
+    x2 = rho * w * w * L * L / EA
+    x = math.sqrt(x2)
+    if x2 <= 0.25:
+        cot_c, csc_c = _bern_coefs()
+        cot = 0.0
+        csc = 0.0
+        mc = 0.0
+        ms = 0.0
+        p = 1.0
+        for k in range(10):
+            cot += cot_c[k] * p
+            csc += csc_c[k] * p
+            mc += abs(cot_c[k]) * p
+            ms += abs(csc_c[k]) * p
+            p *= x2
+        eps = SAFETY * 40.0 * U
+        ec, es = eps * mc, eps * ms
+        sn = 1.0
+        c = 1.0
+        # sinc series for det T_uf
+        sc = 0.0
+        p = 1.0
+        for k in range(_NR):
+            sc += (-1.0) ** k * p / _fact(2 * k + 1)
+            p *= x2
+        ldt = math.log(abs(sc))
+        sdt = 1.0 if sc > 0 else -1.0
+    else:
+        sn = math.sin(x)
+        c = math.cos(x)
+        cot = x * c / sn
+        csc = x / sn
+        eps = SAFETY * 8.0 * U
+        ec = eps * x * (1.0 + abs(c / sn)) / abs(sn)
+        es = eps * x * (1.0 + 1.0 / abs(sn)) / abs(sn)
+        ldt = math.log(abs(sn / x))
+        sdt = 1.0 if sn / x > 0 else -1.0
+    ldt += math.log(L / EA)
+    k = EA / L
+    D = np.empty((2, 2))
+    D[0, 0] = D[1, 1] = k * cot
+    D[0, 1] = D[1, 0] = -k * csc
+    ED = np.zeros((2, 2))
+    if bound:
+        ED[0, 0] = ED[1, 1] = k * ec + 4.0 * U * abs(D[0, 0])
+        ED[0, 1] = ED[1, 0] = k * es + 4.0 * U * abs(D[0, 1])
+    J = max(int(math.ceil(x / math.pi)) - 1, 0)
+    r = abs(x - math.pi * round(x / math.pi))
+    ok = (r > SAFETY * 8.0 * U * max(x, 1.0)) or (x < 1.0)
+    return D, ED, J, ok, ldt, sdt
+
+
+# ---------------------------------------------------------------- transfer series
+@njit(cache=True)
+def _coefs(s0, s1):
+    a0, a1, a2, a3 = 1.0, 0.0, 0.0, 0.0
+    c0, c1, c2, c3 = 1.0, 0.0, 0.0, 0.0
+    fact = 1.0
+    for n in range(1, _NS):
+        a0, a1, a2, a3 = s0 * a3, a0, a1 + s1 * a3, a2
+        fact *= n
+        c0 += a0 / fact
+        c1 += a1 / fact
+        c2 += a2 / fact
+        c3 += a3 / fact
+    return c0, c1, c2, c3
+
+
+@njit(cache=True)
+def _rows(c0, c1, c2, c3, alpha, beta, phi, g, T):
+    """:func:`flexdyn.tmm.uniform._rows`, written into T in [w, psi, V, M] order."""
+    ap = alpha * phi
+    perm = (0, 1, 3, 2)
+    R = np.empty((4, 4))
+    R[0, 0] = c0 + c2 * ap
+    R[0, 1] = c1 + c3 * (ap + beta)
+    R[0, 2] = c2
+    R[0, 3] = c1 * phi + c3 * (phi * ap + g * 1.0)
+    R[1, 0] = g * c3 * alpha
+    R[1, 1] = c0 + c2 * beta
+    R[1, 2] = c1 + c3 * beta
+    R[1, 3] = g * c2
+    R[2, 0] = g * c2 * alpha
+    R[2, 1] = c1 * beta + c3 * (beta * beta + g * alpha)
+    R[2, 2] = c0 + c2 * beta
+    R[2, 3] = g * c1 + g * c3 * (ap + beta)
+    R[3, 0] = c1 * alpha + c3 * alpha * ap
+    R[3, 1] = c2 * alpha
+    R[3, 2] = c3 * alpha
+    R[3, 3] = c0 + c2 * ap
+    for i in range(4):
+        for j in range(4):
+            T[perm[i], perm[j]] = R[i, j]
+
+
+@njit(cache=True)
+def bend_transfer(EI, rhoA, kGA, rhoI, L, w, bound):
+    """Transfer matrix (4x4, [w, psi, V, M]) of a short bending piece and its bound --
+    :func:`flexdyn.tmm.uniform.short_transfer`."""
+    alpha = -rhoA * w * w * L**4 / EI
+    beta = -rhoI * w * w * L * L / EI
+    phi = 0.0 if not math.isfinite(kGA) else EI / (kGA * L * L)
+    s1 = beta + alpha * phi
+    s0 = -alpha * (1.0 + beta * phi)
+    c0, c1, c2, c3 = _coefs(s0, s1)
+    T = np.empty((4, 4))
+    _rows(c0, c1, c2, c3, alpha, beta, phi, -1.0, T)
+    E = np.zeros((4, 4))
+    if bound:
+        aa, ab, af = abs(alpha), abs(beta), abs(phi)
+        s0a, s1a = aa * (1.0 + ab * af), ab + aa * af
+        m0, m1, m2, m3 = _coefs(s0a, s1a)
+        M = np.empty((4, 4))
+        _rows(m0, m1, m2, m3, aa, ab, af, 1.0, M)
+        r = math.sqrt(0.5 * (s1a + math.sqrt(s1a * s1a + 4.0 * s0a)))
+        a = max(1.0 + af, 1.0 + ab, aa, 1.0)
+        rem = 2.0 * max(r, 1.0) ** 3 * r**_NS / 6.2e23 * a**3
+        for i in range(4):
+            for j in range(4):
+                E[i, j] = SAFETY * 40.0 * U * M[i, j] + rem
+    S = np.array([L, 1.0, EI / (L * L), EI / L])
+    for i in range(4):
+        for j in range(4):
+            T[i, j] = T[i, j] * S[i] / S[j]
+            if bound:
+                E[i, j] = E[i, j] * S[i] / S[j] + 4.0 * SAFETY * U * abs(T[i, j])
+    return T, E
+
+
+@njit(cache=True)
+def rod_transfer(EA, rho, L, w, bound):
+    """2x2 transfer matrix [u, N] of a short rod and its bound -- ``rod_transfer``."""
+    x2 = rho * w * w * L * L / EA
+    c = 0.0
+    sn = 0.0
+    cm = 0.0
+    sm = 0.0
+    p = 1.0
+    for k in range(_NR):
+        ck = (-1.0) ** k / _fact(2 * k)
+        sk = (-1.0) ** k / _fact(2 * k + 1)
+        c += ck * p
+        sn += sk * p
+        cm += abs(ck) * p
+        sm += abs(sk) * p
+        p *= x2
+    T = np.empty((2, 2))
+    T[0, 0] = T[1, 1] = c
+    T[0, 1] = L * sn / EA
+    T[1, 0] = -EA * x2 * sn / L
+    E = np.zeros((2, 2))
+    if bound:
+        eps = SAFETY * 40.0 * U
+        E[0, 0] = E[1, 1] = eps * cm
+        E[0, 1] = eps * sm * abs(L / EA)
+        E[1, 0] = eps * sm * abs(EA * x2 / L)
+    return T, E
+
+
+# ---------------------------------------------------------------- member assembly
+@njit(cache=True)
+def member_matrices(ip, fp, io, fo, d, w, bound, transfer):
+    """D (2d x 2d over [u_a; u_b]) or T (2d x 2d over [u; f]) of one member encoded at
+    (io, fo); plus bound, J0, J0 certain, log|det T_uf| and its sign."""
+    nf = ip[io]
+    Mx = np.zeros((2 * d, 2 * d))
+    Ex = np.zeros((2 * d, 2 * d))
+    J0 = 0
+    ok = True
+    ldt = 0.0
+    sdt = 1.0
+    L = fp[fo]
+    for k in range(nf):
+        t = ip[io + 1 + 4 * k]
+        nd = ip[io + 2 + 4 * k]
+        i0 = ip[io + 3 + 4 * k]
+        i1 = ip[io + 4 + 4 * k]
+        base = fo + 1 + 5 * k
+        sign = fp[base]
+        p1, p2, p3, p4 = fp[base + 1], fp[base + 2], fp[base + 3], fp[base + 4]
+        if t == F_BEND:
+            if transfer:
+                B, EB = bend_transfer(p1, p2, p3, p4, L, w, bound)
+            else:
+                B, EB, j, o, l_, s_ = eb_member(p1, p2, L, w, bound)
+                J0 += j
+                ok = ok and o
+                ldt += l_
+                sdt *= s_
+            idx = (i0, i1, d + i0, d + i1)
+            sg = (1.0, sign, 1.0, sign)
+            for a in range(4):
+                for b in range(4):
+                    Mx[idx[a], idx[b]] = B[a, b] * sg[a] * sg[b]
+                    Ex[idx[a], idx[b]] = EB[a, b]
+        else:
+            if transfer:
+                B, EB = rod_transfer(p1, p2, L, w, bound)
+            else:
+                B, EB, j, o, l_, s_ = rod_member(p1, p2, L, w, bound)
+                J0 += j
+                ok = ok and o
+                ldt += l_
+                sdt *= s_
+            idx2 = (i0, d + i0)
+            for a in range(2):
+                for b in range(2):
+                    Mx[idx2[a], idx2[b]] = B[a, b]
+                    Ex[idx2[a], idx2[b]] = EB[a, b]
+    return Mx, Ex, J0, ok, ldt, sdt
+
+
+# ------------------------------------------------------------------------ the sweep
+@njit(cache=True)
+def _matmul_abs(A, B):
+    return np.abs(A) @ np.abs(B)
+
+
+@njit(cache=True)
+def sweep(codes, ioff, foff, ip, fp, stop, rows, d, w, bound, Ah, Bh, Eh, dims):
+    """One sweep over operations ``0..stop-1`` from a boundary given by constraint
+    ``rows`` -- :func:`flexdyn.tmm.program.sweep_to` with :class:`SweepState`.
+
+    Returns ``(K, G, count, certain, ratio, logdet, sign, pole_log, pole_sign, ns)``; the
+    error history is written to ``Ah, Bh, Eh, dims`` (``ns`` steps)."""
+    # initial G: null space of the boundary rows
+    if rows.shape[0] == 0:
+        G = np.eye(d)
+    else:
+        u, sv, vt = np.linalg.svd(rows)
+        rank = 0
+        for v in sv:
+            if v > 1e-12:
+                rank += 1
+        G = np.ascontiguousarray(vt[rank:].T)
+    nq = G.shape[1]
+    K = np.zeros((nq, nq))
+    count = 0
+    certain = True
+    ratio = 0.0
+    logdet = 0.0
+    sign = 1.0
+    plog = 0.0
+    psign = 1.0
+    # error history: step 0 is the fresh error of the start
+    ns = 1
+    dims[0, 0] = -1
+    dims[0, 1] = nq
+    Eh[0, :, :] = 0.0
+    fwd = np.zeros((nq, nq))
+    since = 0
+    for k in range(stop):
+        code = codes[k]
+        io = ioff[k]
+        fo = foff[k]
+        if code == POINT:
+            P = np.empty((d, d))
+            for i in range(d):
+                for j in range(d):
+                    P[i, j] = fp[fo + i * d + j] - w * w * fp[fo + d * d + i * d + j]
+            K = K + G.T @ P @ G
+            if bound:
+                e = np.abs(G).T @ (4.0 * U * np.abs(P)) @ np.abs(G) + gamma(d + 1) * np.abs(K)
+                m = K.shape[0]
+                Eh[ns - 1, :m, :m] += e
+                fwd = fwd + e
+        elif code == POINTZ or code == RELEASE:
+            dof = ip[io]
+            nn = ip[io + 1]
+            nd = ip[io + 2]
+            s2 = -w * w
+            num = 0.0
+            den = 0.0
+            mnum = 0.0
+            mden = 0.0
+            for i in range(nn):
+                num = num * s2 + fp[fo + i]
+                mnum = mnum * abs(s2) + abs(fp[fo + i])
+            for i in range(nd):
+                den = den * s2 + fp[fo + nn + i]
+                mden = mden * abs(s2) + abs(fp[fo + nn + i])
+            Z = num / den
+            # the joint's poles leave the characteristic function through D_Z
+            plog -= math.log(abs(den)) if den != 0.0 else -np.inf
+            psign *= 1.0 if den > 0 else -1.0
+            ez = 0.0
+            if bound and num != 0.0:
+                ez = abs(Z) * SAFETY * (2.0 * (nn + nd) + 4.0) * U * (mnum / abs(num) +
+                                                                       mden / abs(den))
+            if code == POINTZ:
+                P = np.zeros((d, d))
+                P[dof, dof] = Z
+                K = K + G.T @ P @ G
+                if bound:
+                    EP = np.zeros((d, d))
+                    EP[dof, dof] = ez
+                    e = np.abs(G).T @ EP @ np.abs(G) + gamma(d + 1) * np.abs(K)
+                    m = K.shape[0]
+                    Eh[ns - 1, :m, :m] += e
+                    fwd = fwd + e
+            else:
+                # make the state full if it can be
+                K, G, ns, fwd, since = _try_full(K, G, d, bound, Ah, Bh, Eh, dims, ns, fwd,
+                                                since)
+                if G.shape[1] == d and _is_eye(G):
+                    res = _release_full(K, dof, Z, ez, d, bound, Ah, Bh, Eh, dims, ns, fwd,
+                                        since)
+                    K, ns, fwd, since, c_, ok_, r_, l_, s_ = res
+                    count += c_
+                    certain = certain and ok_
+                    ratio = max(ratio, r_)
+                    logdet += l_
+                    sign *= s_
+                else:
+                    res2 = _release_aug(K, G, dof, Z, ez, d, bound, Ah, Bh, Eh, dims, ns,
+                                        fwd, since)
+                    K, G, ns, fwd, since, c_, ok_, r_, l_, s_ = res2
+                    count += c_
+                    certain = certain and ok_
+                    ratio = max(ratio, r_)
+                    logdet += l_
+                    sign *= s_
+        elif code == MAP:
+            R = np.empty((d, d))
+            for i in range(d):
+                for j in range(d):
+                    R[i, j] = fp[fo + i * d + j]
+            G = R @ G
+        elif code == CONSTRAIN:
+            nr = ip[io]
+            for r in range(nr):
+                c = np.empty(d)
+                for j in range(d):
+                    c[j] = fp[fo + r * d + j]
+                row = c @ G
+                nrm = 0.0
+                for v in row:
+                    nrm += v * v
+                if math.sqrt(nrm) <= 1e-12:
+                    continue
+                u2, sv2, vt2 = np.linalg.svd(row.reshape(1, row.shape[0]))
+                T = np.ascontiguousarray(vt2[1:].T)
+                K, G, ns, fwd, since = _congruence(K, G, T, bound, Ah, Bh, Eh, dims, ns,
+                                                   fwd, since)
+        elif code == MEMBER:
+            D, ED, J0, okj, ldt, sdt = member_matrices(ip, fp, io + 1, fo, d, w, bound,
+                                                       False)
+            count += J0
+            certain = certain and okj
+            plog += -ldt
+            psign *= sdt * (-1.0) ** d
+            res3 = _member(K, G, D, ED, d, bound, Ah, Bh, Eh, dims, ns, fwd, since)
+            K, G, ns, fwd, since, c_, ok_, r_, l_, s_ = res3
+            count += c_
+            certain = certain and ok_
+            ratio = max(ratio, r_)
+            logdet += l_
+            sign *= s_
+        elif code == GROUP:
+            nm = ip[io]
+            nf = ip[io + 1]
+            T = np.eye(2 * d)
+            ET = np.zeros((2 * d, 2 * d))
+            off = fo
+            for mi in range(nm):
+                Tm, Em, j_, o_, l_, s_ = member_matrices(ip, fp, io + 1, off, d, w, bound,
+                                                         True)
+                if bound:
+                    ET = np.abs(Tm) @ ET + Em @ np.abs(T) + Em @ ET + \
+                        gamma(2 * d + 1) * (np.abs(Tm) @ np.abs(T))
+                T = Tm @ T
+                off += 1 + 5 * nf
+            K, G, ns, fwd, since = _try_full(K, G, d, bound, Ah, Bh, Eh, dims, ns, fwd,
+                                            since)
+            if G.shape[1] == d and _is_eye(G):
+                res4 = _riccati(K, T, ET, d, bound, Ah, Bh, Eh, dims, ns, fwd, since)
+                K, ns, fwd, since, c_, ok_, r_, l_, s_, pl_, ps_ = res4
+            else:
+                D, ED = _stiffness_from_transfer(T, ET, d, bound)
+                Tuf = T[:d, d:].copy()
+                s_t, l_t = slogdet(Tuf)
+                pl_ = -l_t
+                ps_ = s_t * (-1.0) ** d
+                res5 = _member(K, G, D, ED, d, bound, Ah, Bh, Eh, dims, ns, fwd, since)
+                K, G, ns, fwd, since, c_, ok_, r_, l_, s_ = res5
+            count += c_
+            certain = certain and ok_
+            ratio = max(ratio, r_)
+            logdet += l_
+            sign *= s_
+            plog += pl_
+            psign *= ps_
+    return K, G, count, certain, ratio, logdet, sign, plog, psign, ns, fwd
+
+
+@njit(cache=True)
+def _is_eye(G):
+    n, m = G.shape
+    if n != m:
+        return False
+    for i in range(n):
+        for j in range(m):
+            if G[i, j] != (1.0 if i == j else 0.0):
+                return False
+    return True
+
+
+@njit(cache=True)
+def _push(A, B, e, Ah, Bh, Eh, dims, ns, fwd, since):
+    """Record a step ``K -> A K B`` with fresh error ``e`` (:class:`_Errors.step`)."""
+    r, c = A.shape[0], A.shape[1]
+    Ah[ns, :r, :c] = A
+    Bh[ns, :c, :r] = B
+    Eh[ns, :, :] = 0.0
+    Eh[ns, :r, :r] = e
+    dims[ns, 0] = r
+    dims[ns, 1] = c
+    ns += 1
+    fwd = np.abs(A) @ fwd @ np.abs(B) + e
+    since += 1
+    if since >= 16:
+        ex = exact(np.eye(r), np.eye(r), Ah, Bh, Eh, dims, ns)
+        for i in range(r):
+            for j in range(r):
+                fwd[i, j] = min(fwd[i, j], ex[i, j])
+        since = 0
+    return ns, fwd, since
+
+
+@njit(cache=True)
+def exact(C, D, Ah, Bh, Eh, dims, ns):
+    """Backward pass: bound of ``C dK D`` -- :meth:`_Errors.exact`."""
+    Lm = C.copy()
+    Rm = D.copy()
+    out = np.zeros((C.shape[0], D.shape[1]))
+    for k in range(ns - 1, -1, -1):
+        m = Lm.shape[1]
+        e = Eh[k, :m, :m]
+        out += np.abs(Lm) @ e @ np.abs(Rm)
+        if dims[k, 0] < 0:
+            break
+        r, c = dims[k, 0], dims[k, 1]
+        Lm = Lm @ Ah[k, :r, :c]
+        Rm = Bh[k, :c, :r] @ Rm
+    return out
+
+
+@njit(cache=True)
+def _congruence(K, G, T, bound, Ah, Bh, Eh, dims, ns, fwd, since):
+    if bound:
+        aT = np.abs(T)
+        e = gamma(T.shape[0] + 1) * (aT.T @ np.abs(K) @ aT)
+        ns, fwd, since = _push(np.ascontiguousarray(T.T), T, e, Ah, Bh, Eh, dims, ns, fwd,
+                               since)
+    K = T.T @ K @ T
+    G = G @ T
+    return K, G, ns, fwd, since
+
+
+@njit(cache=True)
+def _try_full(K, G, d, bound, Ah, Bh, Eh, dims, ns, fwd, since):
+    if G.shape[1] != d or _is_eye(G):
+        return K, G, ns, fwd, since
+    s, la = slogdet(G)
+    if s == 0.0 or la < math.log(1e-12):
+        return K, G, ns, fwd, since
+    Gi = inv(G)
+    K, G, ns, fwd, since = _congruence(K, G, Gi, bound, Ah, Bh, Eh, dims, ns, fwd, since)
+    return K, np.eye(d), ns, fwd, since
+
+
+@njit(cache=True)
+def _pivot_account(P, Ap, Bp, local, bound, Ah, Bh, Eh, dims, ns, fwd):
+    """(count, certain, ratio, logdet, sign) of a pivot -- ``_account_screened``."""
+    s, la = slogdet(P)
+    if not bound:
+        m = P.shape[0]
+        if m == 1:
+            neg = 1 if P[0, 0] < 0 else 0
+        elif m == 2:
+            det = P[0, 0] * P[1, 1] - P[0, 1] * P[1, 0]
+            tr = P[0, 0] + P[1, 1]
+            neg = 1 if det < 0 else (2 if tr < 0 else 0)
+        else:
+            lam = np.linalg.eigvalsh(0.5 * (P + P.T))
+            neg = 0
+            for v in lam:
+                if v < 0:
+                    neg += 1
+        return neg, True, 0.0, la, s
+    EP = np.abs(Ap) @ fwd @ np.abs(Bp) + local
+    neg, ok, r = inertia(P, EP)
+    if not ok:
+        EP = exact(Ap, Bp, Ah, Bh, Eh, dims, ns) + local
+        neg, ok, r = inertia(P, EP)
+    return neg, ok, r, la, s
+
+
+@njit(cache=True)
+def _schur(F, Ferr, emb, elim, keep, bound, Ah, Bh, Eh, dims, ns, fwd, since):
+    """Eliminate ``elim`` of ``F`` -- :meth:`SweepState._schur_step` (and ``bschur``)."""
+    ne, nk = elim.shape[0], keep.shape[0]
+    N = F.shape[0]
+    P = np.empty((ne, ne))
+    C = np.empty((ne, nk))
+    R = np.empty((nk, nk))
+    for a in range(ne):
+        for b in range(ne):
+            P[a, b] = F[elim[a], elim[b]]
+        for b in range(nk):
+            C[a, b] = F[elim[a], keep[b]]
+    for a in range(nk):
+        for b in range(nk):
+            R[a, b] = F[keep[a], keep[b]]
+    if ne == 0:
+        if bound:
+            A = np.zeros((nk, emb.shape[1]))
+            for a in range(nk):
+                A[a] = emb[keep[a]]
+            e = np.empty((nk, nk))
+            for a in range(nk):
+                for b in range(nk):
+                    e[a, b] = Ferr[keep[a], keep[b]]
+            ns, fwd, since = _push(A, np.ascontiguousarray(A.T), e, Ah, Bh, Eh, dims, ns,
+                                   fwd, since)
+        return R, ns, fwd, since, 0, True, 0.0, 0.0, 1.0
+    Ap = np.zeros((ne, emb.shape[1]))
+    for a in range(ne):
+        Ap[a] = emb[elim[a]]
+    local = np.empty((ne, ne))
+    if bound:
+        for a in range(ne):
+            for b in range(ne):
+                local[a, b] = Ferr[elim[a], elim[b]] + gamma(2) * abs(P[a, b])
+    neg, ok, r, la, s = _pivot_account(P, Ap, np.ascontiguousarray(Ap.T), local, bound, Ah,
+                                       Bh, Eh, dims, ns, fwd)
+    X = inv(P)
+    W = X @ C
+    Y = C.T @ W
+    S = R - Y
+    if bound:
+        EP = local
+        EC = np.empty((ne, nk))
+        ER = np.empty((nk, nk))
+        for a in range(ne):
+            for b in range(nk):
+                EC[a, b] = Ferr[elim[a], keep[b]]
+        for a in range(nk):
+            for b in range(nk):
+                ER[a, b] = Ferr[keep[a], keep[b]]
+        aW, aX, aC = np.abs(W), np.abs(X), np.abs(C)
+        Fm = EP + gamma(4 * ne) * np.abs(P)
+        rho = 0.0
+        XF = aX @ Fm
+        for a in range(ne):
+            rs = 0.0
+            for b in range(ne):
+                rs += XF[a, b]
+            rho = max(rho, rs)
+        if rho < 1.0:
+            inv1 = 1.0 / (1.0 - rho)
+            ES = ER + EC.T @ aW + aW.T @ EC + (aW.T @ Fm @ aW + EC.T @ aX @ EC) * inv1 + \
+                gamma(2 * ne + 2) * (aC.T @ aX @ aC + np.abs(R) + np.abs(Y))
+        else:
+            ES = np.full((nk, nk), np.inf)
+        ES = np.maximum(ES, ES.T)
+        J = np.zeros((N, nk))
+        for a in range(nk):
+            J[keep[a], a] = 1.0
+        for a in range(ne):
+            for b in range(nk):
+                J[elim[a], b] = -W[a, b]
+        A = J.T @ emb
+        ns, fwd, since = _push(A, np.ascontiguousarray(A.T), ES, Ah, Bh, Eh, dims, ns, fwd,
+                               since)
+    return S, ns, fwd, since, neg, ok, r, la, s
+
+
+@njit(cache=True)
+def _member(K, G, D, ED, d, bound, Ah, Bh, Eh, dims, ns, fwd, since):
+    """:meth:`SweepState.member` (no kept coordinates)."""
+    nq = G.shape[1]
+    if nq == 0:
+        K = D[d:, d:].copy()
+        ns = 1
+        dims[0, 0] = -1
+        dims[0, 1] = d
+        Eh[0, :, :] = 0.0
+        if bound:
+            Eh[0, :d, :d] = ED[d:, d:]
+        fwd = np.zeros((d, d))
+        if bound:
+            fwd = ED[d:, d:].copy()
+        return K, np.eye(d), ns, fwd, 0, 0, True, 0.0, 0.0, 1.0
+    Daa = D[:d, :d]
+    Dab = D[:d, d:]
+    Dbb = D[d:, d:]
+    N = nq + d
+    F = np.zeros((N, N))
+    F[:nq, :nq] = K + G.T @ Daa @ G
+    F[:nq, nq:] = G.T @ Dab
+    F[nq:, :nq] = F[:nq, nq:].T
+    F[nq:, nq:] = Dbb
+    Ferr = np.zeros((N, N))
+    if bound:
+        aG = np.abs(G)
+        Ferr[:nq, :nq] = aG.T @ ED[:d, :d] @ aG + gamma(d + 1) * np.abs(F[:nq, :nq])
+        Ferr[:nq, nq:] = aG.T @ ED[:d, d:] + gamma(d) * np.abs(F[:nq, nq:])
+        Ferr[nq:, :nq] = Ferr[:nq, nq:].T
+        Ferr[nq:, nq:] = ED[d:, d:]
+    emb = np.zeros((N, nq))
+    for i in range(nq):
+        emb[i, i] = 1.0
+    elim = np.arange(nq)
+    keep = np.arange(nq, N)
+    S, ns, fwd, since, neg, ok, r, la, s = _schur(F, Ferr, emb, elim, keep, bound, Ah, Bh,
+                                                  Eh, dims, ns, fwd, since)
+    return S, np.eye(d), ns, fwd, since, neg, ok, r, la, s
+
+
+@njit(cache=True)
+def _stiffness_from_transfer(T, ET, d, bound):
+    """:func:`flexdyn.tmm.uniform.stiffness_from_uf` (its bound in the product form)."""
+    Tuu = T[:d, :d].copy()
+    Tuf = T[:d, d:].copy()
+    Tfu = T[d:, :d].copy()
+    Tff = T[d:, d:].copy()
+    X = inv(Tuf)
+    Daa = X @ Tuu
+    Dbb = Tff @ X
+    D = np.empty((2 * d, 2 * d))
+    D[:d, :d] = Daa
+    D[:d, d:] = -X
+    D[d:, :d] = Tfu - Dbb @ Tuu
+    D[d:, d:] = Dbb
+    ED = np.zeros((2 * d, 2 * d))
+    if bound:
+        Euu, Euf, Efu, Eff = ET[:d, :d], ET[:d, d:], ET[d:, :d], ET[d:, d:]
+        aX = np.abs(X)
+        F = Euf + gamma(4 * d) * np.abs(Tuf)
+        EX = aX @ F @ aX
+        ED[:d, :d] = aX @ F @ np.abs(Daa) + aX @ Euu + gamma(d + 1) * aX @ np.abs(Tuu)
+        ED[:d, d:] = EX
+        ED[d:, d:] = np.abs(Dbb) @ F @ aX + Eff @ aX + gamma(d + 1) * np.abs(Tff) @ aX
+        ED[d:, :d] = Efu + np.abs(Dbb) @ F @ np.abs(Daa) + Eff @ np.abs(Daa) + \
+            np.abs(Dbb) @ Euu + gamma(2 * d + 2) * (np.abs(Tfu) + np.abs(Tff) @ aX @ np.abs(Tuu))
+        ED = 2.0 * ED     # the first-order terms' neglected products (rho < 1/2 here)
+    return D, ED
+
+
+@njit(cache=True)
+def _riccati(K, T, ET, d, bound, Ah, Bh, Eh, dims, ns, fwd, since):
+    """:meth:`SweepState.member_transfer`."""
+    Tuu = T[:d, :d].copy()
+    Tuf = T[:d, d:].copy()
+    Tfu = T[d:, :d].copy()
+    Tff = T[d:, d:].copy()
+    X = inv(Tuf)
+    Daa = X @ Tuu
+    P = K + Daa
+    local = np.zeros((d, d))
+    if bound:
+        F = ET[:d, d:] + gamma(4 * d) * np.abs(Tuf)
+        EDaa = np.abs(X) @ F @ np.abs(Daa) + np.abs(X) @ ET[:d, :d] + \
+            gamma(d + 1) * np.abs(X) @ np.abs(Tuu)
+        local = 2.0 * EDaa + gamma(2) * np.abs(P)
+    eye = np.eye(d)
+    neg, ok, r, la, s = _pivot_account(P, eye, eye, local, bound, Ah, Bh, Eh, dims, ns, fwd)
+    M = Tuu + Tuf @ K
+    N = Tfu + Tff @ K
+    Mi = inv(M)
+    Kn = N @ Mi
+    if bound:
+        aK = np.abs(K)
+        aKn = np.abs(Kn)
+        aMi = np.abs(Mi)
+        Euu, Euf, Efu, Eff = ET[:d, :d], ET[:d, d:], ET[d:, :d], ET[d:, d:]
+        rnd = gamma(2 * d + 2) * (np.abs(Tfu) + np.abs(Tff) @ aK + aKn @ (np.abs(Tuu) +
+                                                                         np.abs(Tuf) @ aK))
+        fresh = (Efu + Eff @ aK + aKn @ (Euu + Euf @ aK) + rnd) @ aMi + gamma(2 * d + 2) * aKn
+        fresh = np.maximum(fresh, fresh.T)
+        A = Tff - Kn @ Tuf
+        ns, fwd, since = _push(A, Mi, fresh, Ah, Bh, Eh, dims, ns, fwd, since)
+    Kn = 0.5 * (Kn + Kn.T)
+    s_t, l_t = slogdet(Tuf)
+    return Kn, ns, fwd, since, neg, ok, r, la, s, -l_t, s_t * (-1.0) ** d
+
+
+@njit(cache=True)
+def _release_full(K, dof, Z, ez, d, bound, Ah, Bh, Eh, dims, ns, fwd, since):
+    """:meth:`SweepState.release_full`."""
+    emb = np.zeros((d + 1, d))
+    emb[0, dof] = 1.0
+    for j in range(d):
+        if j != dof:
+            emb[j + 1, j] = 1.0
+    g = np.zeros(d + 1)
+    g[0] = 1.0
+    g[dof + 1] = -1.0
+    F = emb @ K @ emb.T
+    for a in range(d + 1):
+        for b in range(d + 1):
+            F[a, b] += g[a] * g[b] * Z
+    Ferr = np.zeros((d + 1, d + 1))
+    if bound:
+        for a in range(d + 1):
+            for b in range(d + 1):
+                Ferr[a, b] = abs(g[a] * g[b]) * (ez + gamma(1) * abs(Z)) + gamma(2) * abs(F[a, b])
+    elim = np.zeros(1, dtype=np.int64)
+    keep = np.arange(1, d + 1)
+    S, ns, fwd, since, neg, ok, r, la, s = _schur(F, Ferr, emb, elim, keep, bound, Ah, Bh,
+                                                  Eh, dims, ns, fwd, since)
+    return S, ns, fwd, since, neg, ok, r, la, s
+
+
+@njit(cache=True)
+def _release_aug(K, G, dof, Z, ez, d, bound, Ah, Bh, Eh, dims, ns, fwd, since):
+    """:meth:`SweepState.release` then ``_reduce``."""
+    nq = G.shape[1]
+    Kn = np.zeros((nq + 1, nq + 1))
+    Kn[:nq, :nq] = K
+    g = np.zeros(nq + 1)
+    for j in range(nq):
+        g[j] = -G[dof, j]
+    g[nq] = 1.0
+    for a in range(nq + 1):
+        for b in range(nq + 1):
+            Kn[a, b] += g[a] * g[b] * Z
+    if bound:
+        emb = np.zeros((nq + 1, nq))
+        for i in range(nq):
+            emb[i, i] = 1.0
+        e = np.zeros((nq + 1, nq + 1))
+        for a in range(nq + 1):
+            for b in range(nq + 1):
+                e[a, b] = abs(g[a] * g[b]) * (ez + gamma(2) * abs(Z)) + gamma(2) * abs(Kn[a, b])
+        ns, fwd, since = _push(emb, np.ascontiguousarray(emb.T), e, Ah, Bh, Eh, dims, ns, fwd,
+                               since)
+    Gn = np.zeros((d, nq + 1))
+    Gn[:, :nq] = G
+    for j in range(nq):
+        Gn[dof, j] = 0.0
+    Gn[dof, nq] = 1.0
+    # reduce: eliminate coordinates invisible at the station
+    u, sv, vt = np.linalg.svd(Gn)
+    rank = 0
+    for v in sv:
+        if v > 1e-12 * max(1.0, sv[0]):
+            rank += 1
+    if rank == nq + 1:
+        return Kn, Gn, ns, fwd, since, 0, True, 0.0, 0.0, 1.0
+    T = np.ascontiguousarray(vt.T)
+    Kn, Gn, ns, fwd, since = _congruence(Kn, Gn, T, bound, Ah, Bh, Eh, dims, ns, fwd, since)
+    N = nq + 1
+    emb2 = np.eye(N)
+    elim = np.arange(rank, N)
+    keep = np.arange(rank)
+    Ferr = np.zeros((N, N))
+    S, ns, fwd, since, neg, ok, r, la, s = _schur(Kn, Ferr, emb2, elim, keep, bound, Ah, Bh,
+                                                  Eh, dims, ns, fwd, since)
+    Gr = np.ascontiguousarray(Gn[:, :rank])
+    return S, Gr, ns, fwd, since, neg, ok, r, la, s
+
+
+# ------------------------------------------------------------------------- driver
+@njit(cache=True)
+def run(omega, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound):
+    """Counts at every ``omega``: the left sweep to node ``m``, the right (mirrored) one to
+    node ``nr``, the meeting pivot ``AL^T K_L AL + AR^T K_R AR``."""
+    n = omega.shape[0]
+    counts = np.zeros(n, dtype=np.int64)
+    certain = np.ones(n, dtype=np.bool_)
+    ratio = np.zeros(n)
+    fsign = np.ones(n)
+    flog = np.zeros(n)
+    codesl, ioffl, foffl, ipl, fpl = encl
+    codesr, ioffr, foffr, ipr, fpr = encr
+    AhL = np.zeros((MAXSTEPS, NQ, NQ))
+    BhL = np.zeros((MAXSTEPS, NQ, NQ))
+    EhL = np.zeros((MAXSTEPS, NQ, NQ))
+    dimsL = np.zeros((MAXSTEPS, 2), dtype=np.int64)
+    AhR = np.zeros((MAXSTEPS, NQ, NQ))
+    BhR = np.zeros((MAXSTEPS, NQ, NQ))
+    EhR = np.zeros((MAXSTEPS, NQ, NQ))
+    dimsR = np.zeros((MAXSTEPS, 2), dtype=np.int64)
+    for i in range(n):
+        w = omega[i]
+        KL, GL, cL, okL, rL, lL, sL, pL, psL, nsL, fwL = sweep(codesl, ioffl, foffl, ipl, fpl,
+                                                             m, rowsl, d, w, bound, AhL, BhL,
+                                                             EhL, dimsL)
+        KR, GR, cR, okR, rR, lR, sR, pR, psR, nsR, fwR = sweep(codesr, ioffr, foffr, ipr, fpr,
+                                                             nr, rowsr, d, w, bound, AhR, BhR,
+                                                             EhR, dimsR)
+        ALi = AL
+        ARi = AR
+        if KL.shape[0] != ALi.shape[0] or KR.shape[0] != ARi.shape[0]:
+            certain[i] = False
+            ratio[i] = np.inf
+            continue
+        Fm = ALi.T @ KL @ ALi + ARi.T @ KR @ ARi
+        neg = 0
+        ok = True
+        r = 0.0
+        s = 1.0
+        la = 0.0
+        mm = Fm.shape[0]
+        if mm > 0:
+            if bound:
+                EF = exact(np.ascontiguousarray(ALi.T), ALi, AhL, BhL, EhL, dimsL, nsL) + \
+                    exact(np.ascontiguousarray(ARi.T), ARi, AhR, BhR, EhR, dimsR, nsR) + \
+                    gamma(ALi.shape[0] + 2) * (np.abs(ALi).T @ np.abs(KL) @ np.abs(ALi) +
+                                               np.abs(ARi).T @ np.abs(KR) @ np.abs(ARi))
+                EF = np.maximum(EF, EF.T)
+                neg, ok, r = inertia(Fm, EF)
+            else:
+                neg, ok, r, la_, s_ = _pivot_account(Fm, np.eye(mm), np.eye(mm),
+                                                     np.zeros((mm, mm)), False, AhL, BhL,
+                                                     EhL, dimsL, nsL, fwL)
+            s, la = slogdet(Fm)
+        counts[i] = cL + cR + neg
+        certain[i] = okL and okR and ok
+        ratio[i] = max(rL, rR, r)
+        fsign[i] = sL * sR * s * psL * psR
+        flog[i] = lL + lR + la - pL - pR
+    return counts, certain, ratio, fsign, flog

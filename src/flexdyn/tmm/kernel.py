@@ -1,0 +1,176 @@
+r"""Compiled count kernel: the sweep of :mod:`flexdyn.tmm.sweep` for one frequency at a
+time, in numba, for the undamped real path (natural frequencies).
+
+It runs the same algorithm as the batched numpy path -- the same primitives, the same
+computational form (:func:`flexdyn.tmm.program.computational`: groups of short members
+in Riccati form, long Euler-Bernoulli members and rods by their exponent-scaled closed
+forms, the two sweeps meeting inside the longest member) and the same rounding-error
+bounds (local errors propagated through the steps' exact sandwich products; a running
+entrywise screen for intermediate pivots, the exact backward pass for the final one and
+for any pivot the screen cannot certify) -- so the two paths agree to rounding, which a
+test checks. It returns, per frequency, the Wittrick-Williams count, whether it is
+certain, the margin ratio, and the sign and ``log|F|`` of the entire characteristic
+function (for the Illinois refinement).
+
+Programs it does not cover (parallel elements, rigidly carried DOFs, damping) stay on
+the numpy path. Numba is imported only when a kernel is first needed (its import costs
+about 0.2 s; small chains never need it), and its compiled functions are cached on disk.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+__all__ = ["available", "enabled", "encode", "count_batch"]
+
+POINT, POINTZ, MAP, RELEASE, CONSTRAIN, MEMBER, GROUP = range(7)
+F_BEND, F_ROD = 0, 1
+NQ = 8             # largest number of coordinates of a state (kinds up to d = 6)
+MAXSTEPS = 4096    # rounding-error history per sweep
+
+
+#: with ``FLEXDYN_KERNEL=auto``, programs of at least this many operations use the kernel
+#: (below it the batched numpy path is as fast and numba's import, about 0.3 s, would
+#: dominate short commands)
+MIN_OPS = 24
+
+
+def enabled(n_ops: int = MIN_OPS) -> bool:
+    """Whether to use the kernel for a program of ``n_ops`` operations: ``FLEXDYN_KERNEL``
+    = ``numba`` (always), ``numpy`` (never), ``auto`` (default: large programs, when numba
+    is installed)."""
+    import os
+
+    mode = os.environ.get("FLEXDYN_KERNEL", "auto").lower()
+    if mode == "numpy":
+        return False
+    if mode == "auto" and n_ops < MIN_OPS:
+        return False
+    return available()
+
+
+def available() -> bool:
+    """True if numba can be imported (the kernel is optional)."""
+    try:
+        import numba  # noqa: F401
+    except Exception:  # pragma: no cover - platform without numba
+        return False
+    return True
+
+
+# ------------------------------------------------------------------------ encoding
+def _even(c):
+    """Coefficients (descending) of ``p(s)`` with only even powers, as a polynomial in s^2."""
+    c = np.asarray(c, dtype=float)[::-1]
+    return np.ascontiguousarray(c[::2][::-1])
+
+
+class Unsupported(Exception):
+    """The program contains an operation the kernel does not implement."""
+
+
+def encode(prog):
+    """Arrays describing a (computational) program for the kernel.
+
+    Returns ``(codes, ioff, foff, ip, fp)``; raises :class:`Unsupported` for operations
+    the kernel does not cover.
+    """
+    from flexdyn.tmm.ops import Constrain, Map, Member, Point, PointImpedance, Release
+    from flexdyn.tmm.program import Group
+    from flexdyn.tmm.fields import BendingField, RodField
+
+    d = prog.kind.d
+    codes, ioff, foff, ip, fp = [], [], [], [], []
+
+    def fields_header(m):
+        ip.append(len(m.fields))
+        for p in m.fields:
+            t = F_BEND if isinstance(p.field, BendingField) else F_ROD
+            ip.extend([t, len(p.dofs), p.dofs[0], p.dofs[-1]])
+
+    def field_params(m, timo_ok):
+        fp.append(m.length)
+        for p in m.fields:
+            f = p.field
+            if f.damped:
+                raise Unsupported("damped field")
+            if isinstance(f, BendingField):
+                if f.timoshenko and not timo_ok:
+                    raise Unsupported("long Timoshenko member")
+                fp.extend([p.sign, f.EI, f.rhoA, f.kGA, f.rhoI])
+            elif isinstance(f, RodField):
+                fp.extend([1.0, f.EA, f.rho, 0.0, 0.0])
+            else:  # pragma: no cover
+                raise Unsupported(type(f).__name__)
+
+    for op in prog.ops:
+        codes.append(None)
+        ioff.append(len(ip))
+        foff.append(len(fp))
+        if isinstance(op, Point):
+            if op.damped:
+                raise Unsupported("damper")
+            codes[-1] = POINT
+            P0 = op.P0 if op.P0 is not None else np.zeros((d, d))
+            P2 = op.P2 if op.P2 is not None else np.zeros((d, d))
+            fp.extend(np.ravel(P0))
+            fp.extend(np.ravel(P2))
+        elif isinstance(op, (PointImpedance, Release)):
+            if op.damped:
+                raise Unsupported("damped impedance")
+            codes[-1] = POINTZ if isinstance(op, PointImpedance) else RELEASE
+            num, den = _even(op.num), _even(op.den)
+            ip.extend([op.dof, len(num), len(den)])
+            fp.extend(num)
+            fp.extend(den)
+        elif isinstance(op, Map):
+            codes[-1] = MAP
+            fp.extend(np.ravel(op.R))
+        elif isinstance(op, Constrain):
+            codes[-1] = CONSTRAIN
+            ip.append(op.rows.shape[0])
+            fp.extend(np.ravel(op.rows))
+        elif isinstance(op, Group):
+            if op.members[0].rigid:
+                raise Unsupported("rigid DOFs")
+            codes[-1] = GROUP
+            ip.append(len(op.members))
+            fields_header(op.members[0])
+            for m in op.members:
+                field_params(m, True)
+        elif isinstance(op, Member):
+            if op.rigid:
+                raise Unsupported("rigid DOFs")
+            codes[-1] = MEMBER
+            ip.append(1)
+            fields_header(op)
+            field_params(op, False)
+        else:
+            raise Unsupported(type(op).__name__)
+    return (np.array(codes, dtype=np.int64), np.array(ioff, dtype=np.int64),
+            np.array(foff, dtype=np.int64), np.array(ip, dtype=np.int64),
+            np.array(fp, dtype=float))
+
+
+# -------------------------------------------------------------------- compiled code
+@lru_cache(maxsize=1)
+def _compiled():
+    """Compile (or load from the on-disk cache) the kernel's functions."""
+    from flexdyn.tmm import _kernel_impl as K
+
+    return K
+
+
+def count_batch(plan, omega, *, bound):
+    """``(counts, certain, ratio, F sign, log|F|)`` at every ``omega`` (1-D array) for a
+    plan ``(d, enc_left, enc_right, m, n - m, rows_left, rows_right, AL, AR)`` prepared by
+    :func:`flexdyn.tmm.program.kernel_plan`."""
+    K = _compiled()
+    (d, encl, encr, m, nr, rowsl, rowsr, AL, AR) = plan
+    omega = np.ascontiguousarray(omega, dtype=float)
+    return K.run(omega, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bool(bound))
+
+
+__all__ += ["Unsupported"]
