@@ -3,7 +3,11 @@
 Hermite cubic beam elements with consistent mass (frequency error O(h^4)); point
 masses, ground springs, rigid bodies (master-slave constraint), hinges and pins
 (separate slope DOFs coupled by a spring or not), supports and boundary conditions
-(DOFs removed). Generalized eigenproblem by scipy.linalg.eigh.
+(DOFs removed). Generalized eigenproblem by scipy.linalg.eigh, posed as
+``M x = mu (K + sigma M) x`` (``lambda = 1/mu - sigma``, ``sigma > 0`` small so that
+rigid-body modes do not make the left matrix singular): the low modes then come with a
+relative accuracy of a few ulps, instead of ``u (omega_max / omega_1)^2`` for ``eigh(K, M)``
+with rotation DOFs of tiny inertia (the FE round-off floor).
 """
 
 from __future__ import annotations
@@ -25,7 +29,11 @@ def beam_matrices(EI, rhoA, L):
 def frequencies(chain, *, per_member=20):
     """Natural frequencies (rad/s, ascending, rigid modes as ~0) of an EB chain."""
     K, M, N, _ = assemble(chain, per_member=per_member)
-    vals = sl.eigh(N.T @ K @ N, N.T @ M @ N, eigvals_only=True)
+    Kn, Mn = N.T @ K @ N, N.T @ M @ N
+    lam_max = np.max(np.abs(np.diag(Kn)) / np.maximum(np.abs(np.diag(Mn)), 1e-300))
+    sigma = 1e-9 * lam_max
+    mu = sl.eigh(Mn, Kn + sigma * Mn, eigvals_only=True)
+    vals = np.sort(1.0 / mu[mu > 0] - sigma)
     return np.sqrt(np.clip(vals, 0, None))
 
 

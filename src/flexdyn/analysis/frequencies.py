@@ -257,8 +257,8 @@ def natural_frequencies(chain, *, count: int | None = None, omega_max: float | N
                 for b in brackets]
     omega, lower, upper, mult = [], [], [], []
     for b in brackets:
-        for _ in range(b.multiplicity):
-            omega.append(b.value)
+        for v in b.values():
+            omega.append(v)
             lower.append(b.lower)
             upper.append(b.upper)
             mult.append(b.multiplicity)

@@ -182,6 +182,10 @@ def mode_shapes(chain, *, modes=None, count: int | None = None, points: int = 41
         omega = float(frequencies.omega[number - 1])
         mult = int(frequencies.multiplicity[number - 1])
         first = int(np.searchsorted(frequencies.lower, frequencies.lower[number - 1]))
+        cluster = frequencies.omega[first:first + mult]
+        if mult > 1 and np.ptp(cluster) > 1e-9 * omega:
+            # a certified cluster of distinct eigenvalues: each mode on its own
+            first, mult = number - 1, 1
         key = (first, mult)
         if key not in done:
             done[key] = _solve_modes(chain, omega, mult, points, normalize, rng)

@@ -37,6 +37,15 @@ class Bracket:
     index: int
     #: best estimate inside the enclosure (default: its midpoint)
     estimate: float | None = None
+    #: estimates of each of the ``multiplicity`` eigenvalues of a cluster (``None``: all
+    #: at ``value``)
+    estimates: tuple | None = None
+
+    def values(self):
+        """``multiplicity`` estimates (a cluster's separate ones when known)."""
+        if self.estimates is not None and len(self.estimates) == self.multiplicity:
+            return [float(v) for v in self.estimates]
+        return [self.value] * self.multiplicity
 
     @property
     def value(self) -> float:
@@ -325,10 +334,19 @@ def certify_brackets(certified, brackets, *, lo: float, hi: float, j_lo: int, j_
             out.append(Bracket(lower=a_, upper=b_, multiplicity=m, index=int(Js[p]),
                                estimate=src.value if m == src.multiplicity else None))
         else:
-            # eigenvalues outside the uncertified brackets, or merged brackets: enclose them
-            # again with certified counts only
             widened += 1
-            out.extend(_certified_bisection(certified, a_, b_, int(Js[p]), int(Js[p + 1])))
+            # merged brackets (ends widened past each other): one certified enclosure for
+            # the cluster, keeping each eigenvalue's estimate from the refinement when they
+            # account for it exactly
+            inside = [br for br in brackets if a_ <= br.value <= b_]
+            ests = [v for br in inside for v in br.values()]
+            if len(ests) == m:
+                out.append(Bracket(lower=a_, upper=b_, multiplicity=m, index=int(Js[p]),
+                                   estimates=tuple(sorted(ests))))
+            else:
+                # the uncertified count put eigenvalues elsewhere: enclose them again with
+                # certified counts only
+                out.extend(_certified_bisection(certified, a_, b_, int(Js[p]), int(Js[p + 1])))
     return out, widened
 
 

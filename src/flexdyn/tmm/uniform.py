@@ -109,7 +109,10 @@ def _pieces(EI, kGA, mass_term, rhoI_s2, length, count):
     h = length / 2.0**K
     alpha = mass_term * h**4 / EI
     beta = rhoI_s2 * h**2 / EI
-    phi = (EI / (np.asarray(kGA) * h**2)) * np.ones_like(alpha)
+    kGA = np.asarray(kGA)
+    with np.errstate(all="ignore"):
+        phi = np.where(np.isfinite(kGA), EI / (np.where(np.isfinite(kGA), kGA, 1.0) * h**2),
+                       0.0) * np.ones_like(alpha)
     return K, h, alpha, beta, phi
 
 
@@ -456,7 +459,10 @@ def short_transfer(*, EI, kGA, mass_term, rhoI_s2, length, bound=False):
     L = np.asarray(length, dtype=float)
     alpha = np.asarray(mass_term) * L**4 / EI
     beta = np.asarray(rhoI_s2) * L**2 / EI
-    phi = (EI / (np.asarray(kGA) * L**2)) * np.ones_like(alpha)
+    kGA = np.asarray(kGA)
+    with np.errstate(all="ignore"):
+        phi = np.where(np.isfinite(kGA), EI / (np.where(np.isfinite(kGA), kGA, 1.0) * L**2),
+                       0.0) * np.ones_like(alpha)
     alpha, beta, phi = np.broadcast_arrays(alpha, beta, phi)
     out = _piece_transfer(alpha, beta, phi, bound=bound)
     T, E = out if bound else (out, None)
