@@ -117,6 +117,10 @@ class Op:
         (``total_length``: the chain's length)."""
         return ()
 
+    def undamped(self) -> "Op":
+        """The operation without its damping (the default: it has none)."""
+        return self
+
 
 # ---------------------------------------------------------------------------- points
 @dataclass(frozen=True, eq=False)
@@ -155,6 +159,9 @@ class Point(Op):
 
     def dynamic(self, lap, kind):
         return self.matrix(lap, kind.d)
+
+    def undamped(self):
+        return Point(P0=self.P0, P2=self.P2)
 
     def energy_dofs(self, kind, ua, ub):
         return ua
@@ -636,7 +643,8 @@ class Composite(Op):
         return tuple(s for b in self.branches for op in b for s in op.scale(total_length))
 
     def undamped(self):
-        return self
+        return Composite(branches=tuple(tuple(op.undamped() for op in b)
+                                        for b in self.branches), length=self.length, d=self.d)
 
 
 def transfer_from_stiffness(D):

@@ -90,8 +90,7 @@ class Program:
                        self.nodes if nodes is None else tuple(nodes))
 
     def undamped(self) -> "Program":
-        return self.with_ops([op.undamped() if hasattr(op, "undamped") else op
-                              for op in self.ops])
+        return self.with_ops([op.undamped() for op in self.ops])
 
     def rigid_body_modes(self) -> int:
         """Zero-frequency modes (rigid-body motions and mechanisms), from kinematics."""
@@ -170,7 +169,7 @@ def rigid_rotation_inertia(ops, kind, dof) -> float:
     T = 0.0
     for op in ops:
         Xb = op.kinematics(kind, X, lambda Y, _dof: Y, lambda _rows: None)
-        T += op.energies(kind, 0.0, X[:, 0], Xb[:, 0])[1]
+        T += op.undamped().energies(kind, 0.0, X[:, 0], Xb[:, 0])[1]
         X = Xb
     return 2.0 * T
 

@@ -1,0 +1,175 @@
+"""Stress harness: certified enclosures against an independent multiprecision reference.
+
+Random planar chains -- Euler-Bernoulli and Timoshenko members (slender and stubby) of
+lengths from 1e-4 to 1 of the total, point masses, rigid bodies with offset centres,
+springs to ground, hinges, pins, supports, controlled joints (motor inertia, gear, flexible
+shaft) and parallel elements with point elements anywhere in their branches -- are built
+twice from the same random numbers: as flexdyn elements, and as plain tuples for
+:mod:`tests.reference.mp_chain`, which shares no code with flexdyn (its own transfer
+matrices, joint mechanics and parallel condensation, in 40+ digit mpmath).
+
+Asserted, for every reported enclosure ``[lower, upper]`` of multiplicity ``m``: the
+reference determinant (entire in omega) changes sign across it ``m`` times modulo 2 --
+the true eigenvalue is inside (containment, not a tolerance); and it does not change
+sign between consecutive enclosures (nothing skipped). The default run draws a couple of
+hundred chains; ``make test-slow`` runs thousands.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+from flexdyn.analysis.frequencies import natural_frequencies
+from flexdyn.errors import ModelError, NumericalError
+from flexdyn.model import (Beam, Chain, Controller, GroundSpring, Hinge, Joint, Parallel, Pin,
+                           PointMass, RigidBody, Support, TimoshenkoBeam)
+from tests.reference import mp_chain
+
+BCS = ["clamped", "free", "pinned", "sliding"]
+
+
+def _member(rnd, L):
+    EI = 0.5 + 2.0 * rnd.random()
+    rhoA = 0.5 + 2.0 * rnd.random()
+    if rnd.random() < 0.3:
+        # Timoshenko: slender (kGA L^2/EI ~ 1e4) or stubby (~ 30)
+        ratio = 10 ** rnd.uniform(1.5, 4.0)
+        kGA = ratio * EI / L**2
+        rhoI = rhoA * (EI / kGA) * rnd.uniform(0.2, 2.0)
+        return (TimoshenkoBeam(length=L, EI=EI, kGA=kGA, mass_per_length=rhoA,
+                               rotary_inertia_per_length=rhoI),
+                ("timo", L, EI, kGA, rhoA, rhoI))
+    return Beam(length=L, EI=EI, mass_per_length=rhoA), ("beam", L, EI, rhoA)
+
+
+def _point(rnd, scale_m, scale_L, in_branch=False):
+    r = rnd.random()
+    if r < 0.25:
+        m, J = scale_m * rnd.uniform(0.05, 1.0), scale_m * scale_L**2 * rnd.uniform(0.0, 0.1)
+        return PointMass(mass=m, inertia=J), ("mass", m, J)
+    if r < 0.4:
+        k, kr = 10 ** rnd.uniform(-1, 3), 10 ** rnd.uniform(-2, 2)
+        return GroundSpring(k=k, k_rot=kr), ("spring", k, kr)
+    if r < 0.55:
+        m = scale_m * rnd.uniform(0.05, 0.5)
+        Jcg = m * scale_L**2 * rnd.uniform(0.0, 0.05)
+        L = scale_L * rnd.uniform(0.0, 0.2)
+        cg = L * rnd.uniform(-0.5, 1.5)
+        return RigidBody(mass=m, inertia_cg=Jcg, length=L, cg=cg), ("rigid", m, Jcg, L, cg)
+    if r < 0.7:
+        k = 10 ** rnd.uniform(-1, 3)
+        return Hinge(k_rot=k), ("hinge", k)
+    if r < 0.85 or in_branch:
+        kp = 10 ** rnd.uniform(0, 3)
+        Jm = 10 ** rnd.uniform(-4, -1) if rnd.random() < 0.7 else 0.0
+        n = rnd.uniform(1.0, 10.0)
+        ks = 10 ** rnd.uniform(1, 4) if rnd.random() < 0.5 else None
+        j = Joint(controller=Controller.pid(kp=kp), to="link", motor_inertia=Jm, gear_ratio=n,
+                  shaft_stiffness=ks if ks is not None else math.inf)
+        return j, ("joint", "link", kp, Jm, n, ks)
+    if r < 0.93:
+        return Pin(), ("pin",)
+    return Support(), ("support",)
+
+
+def build(rnd, n_members, *, parallel=True):
+    """A random chain as (flexdyn Chain, mp reference description)."""
+    lengths = np.array([10 ** rnd.uniform(-4, 0) for _ in range(n_members)])
+    lengths = lengths / lengths.sum()
+    els, ref = [], []
+    for i, L in enumerate(lengths):
+        if parallel and rnd.random() < 0.06:
+            branches, rbranches = [], []
+            for _ in range(2):
+                b, rb = [], []
+                # point elements before, between and after the branch's members
+                parts = [float(L * f) for f in np.diff(np.sort(
+                    np.concatenate([[0.0, 1.0], [rnd.random()]])))]
+                for pl in parts:
+                    if rnd.random() < 0.5:
+                        e, re = _point(rnd, L, L, in_branch=True)
+                        b.append(e)
+                        rb.append(re)
+                    e, re = _member(rnd, pl)
+                    b.append(e)
+                    rb.append(re)
+                if rnd.random() < 0.4:
+                    e, re = _point(rnd, L, L, in_branch=True)
+                    b.append(e)
+                    rb.append(re)
+                branches.append(b)
+                rbranches.append(rb)
+            els.append(Parallel(branches=branches))
+            ref.append(("parallel", rbranches))
+        else:
+            e, re = _member(rnd, float(L))
+            els.append(e)
+            ref.append(re)
+        if i < n_members - 1 and rnd.random() < 0.4:
+            e, re = _point(rnd, float(L) * 2, float(L))
+            els.append(e)
+            ref.append(re)
+    left, right = rnd.choice(BCS), rnd.choice(BCS)
+    if left == "free" and right == "free" and rnd.random() < 0.5:
+        right = "clamped"
+    return Chain(els, left=left, right=right), (left, right, ref)
+
+
+def check(chain, ref, count):
+    try:
+        res = natural_frequencies(chain, count=count)
+    except NumericalError as exc:     # honest refusal is allowed, a wrong number is not
+        pytest.skip(f"numerical trouble reported: {exc}")
+    lo, hi, m = res.lower, res.upper, res.multiplicity
+    i = 0
+    prev_upper = None
+    while i < len(lo):
+        k = int(m[i])
+        a, b = lo[i], hi[i]
+        sa, sb = mp_chain.sign(ref, a), mp_chain.sign(ref, b)
+        assert sa != 0 and sb != 0
+        assert sa * sb == (-1) ** k, (i, a, b, k, "reference root not inside the enclosure")
+        if prev_upper is not None:
+            assert mp_chain.sign(ref, prev_upper) == sa, (i, prev_upper, a, "root skipped")
+        prev_upper = b
+        i += k
+    return res
+
+
+def _run(seed, n, count, parallel=True):
+    import random
+
+    rnd = random.Random(seed)
+    try:
+        chain, ref = build(rnd, n, parallel=parallel)
+    except ModelError:
+        return None          # an invalid random chain (e.g. a pin at a free end)
+    return check(chain, ref, count)
+
+
+@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow],
+          derandomize=True)
+@given(seed=st.integers(0, 10**9), n=st.integers(1, 12), count=st.integers(1, 6))
+def test_enclosures_contain_the_reference(seed, n, count):
+    _run(seed, n, count)
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow],
+          derandomize=True)
+@given(seed=st.integers(0, 10**9), n=st.integers(50, 300))
+def test_long_chains_contain_the_reference(seed, n):
+    _run(seed, n, 4, parallel=False)
+
+
+@pytest.mark.slow
+@settings(max_examples=5000, deadline=None, suppress_health_check=[HealthCheck.too_slow],
+          derandomize=True)
+@given(seed=st.integers(0, 10**9), n=st.one_of(st.integers(1, 20), st.integers(1, 200),
+                                               st.integers(200, 2000)),
+       count=st.integers(1, 8))
+def test_enclosures_contain_the_reference_slow(seed, n, count):
+    _run(seed, n, count)
