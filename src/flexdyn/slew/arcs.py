@@ -166,7 +166,7 @@ def refine_structure(problem, *, raw, solve_nlp, guess_from, history, record, ro
 
 def convergence_check(problem, *, raw, solve_nlp, guess_from, history, record, kw: dict,
                       rounds: int = 2, tol: float = 1e-9, where=None,
-                      extra_rounds: int = 0, budget: float = 0.0):
+                      extra_rounds: int = 0, max_intervals: int = 0):
     """Split intervals in two and re-solve until ``t_f`` changes by < ``tol`` (relative).
 
     ``where(raw) -> bool array`` selects the intervals to split (default: all; the
@@ -180,14 +180,13 @@ def convergence_check(problem, *, raw, solve_nlp, guess_from, history, record, k
     """
     seq = [raw.t_final]
     change = np.inf
-    t_begin = _time.perf_counter()
     for rnd in range(rounds + extra_rounds):
-        if rnd >= rounds and _time.perf_counter() - t_begin > budget:
-            break  # the extra rounds only while the check stays cheap
         sel = np.ones(raw.mesh.n_intervals, dtype=bool) if where is None else where(raw)
         if not np.any(sel):
             sel[:] = True
         mesh = split_intervals(raw.mesh, sel, parts=2)
+        if rnd >= rounds and mesh.n_intervals > max_intervals:
+            break  # the extra rounds only while the mesh stays small
         try:
             new = solve_nlp(problem, mesh=mesh, guess=guess_from(raw), **kw)
         except (ConvergenceError, InfeasibleError):

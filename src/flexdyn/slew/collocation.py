@@ -67,16 +67,17 @@ def initial_vector(problem, guess, t_states, tmid, lbx, ubx, off, m, N, duration
                            durations0])
 
 
-def solver_options(*, tol, max_iter, verbose, wall_time, ipopt_options, extra=None):
+def solver_options(*, tol, max_iter, verbose, ipopt_options, extra=None):
     """IPOPT options shared by the transcriptions (``bound_relax_factor`` 0: unbiased
-    bang-bang answers; adaptive barrier), then ``extra`` and the user's overrides."""
+    bang-bang answers; adaptive barrier), then ``extra`` and the user's overrides.
+
+    The only budget is the iteration count ``max_iter``: no wall-clock limit, so an
+    answer never depends on the machine's load."""
     opts = {"ipopt.print_level": 5 if verbose else 0, "print_time": False,
             "ipopt.sb": "yes", "ipopt.tol": tol, "ipopt.max_iter": max_iter,
             "ipopt.bound_relax_factor": 0.0, "ipopt.mu_strategy": "adaptive",
             "ipopt.acceptable_tol": max(tol * 100, 1e-8), "ipopt.acceptable_iter": 10}
     opts.update(extra or {})
-    if wall_time is not None:
-        opts["ipopt.max_wall_time"] = float(wall_time)
     for key, val in (ipopt_options or {}).items():
         opts[key if "." in key else f"ipopt.{key}"] = val
     return opts
@@ -148,7 +149,7 @@ def _point_times(h: np.ndarray, tau: np.ndarray) -> np.ndarray:
 def transcribe_and_solve(problem: SlewProblem, *, mesh: Mesh, degree: int,
                          guess: Callable | None = None, tol: float = 1e-10,
                          max_iter: int = 3000, ipopt_options: dict | None = None,
-                         verbose: bool = False, wall_time: float | None = None) -> TranscriptionResult:
+                         verbose: bool = False) -> TranscriptionResult:
     """Build the NLP for ``mesh`` and solve it with IPOPT.
 
     Parameters
@@ -243,7 +244,7 @@ def transcribe_and_solve(problem: SlewProblem, *, mesh: Mesh, degree: int,
     tmid = np.concatenate([[0.0], np.cumsum(h0)[:-1]]) + 0.5 * h0
     x0 = initial_vector(problem, guess, t0, tmid, lbx, ubx, off, m, N, durations0)
 
-    opts = solver_options(tol=tol, max_iter=max_iter, verbose=verbose, wall_time=wall_time,
+    opts = solver_options(tol=tol, max_iter=max_iter, verbose=verbose,
                           ipopt_options=ipopt_options)
     G = ca.vertcat(*g)
     solver = ca.nlpsol("slew", "ipopt", {"x": w, "f": J, "g": G}, opts)

@@ -165,7 +165,7 @@ def _groups(mesh: Mesh, samples):
 
 def shoot_and_solve(problem: SlewProblem, *, mesh: Mesh, guess=None, tol: float = 1e-10,
                     max_iter: int = 3000, ipopt_options: dict | None = None,
-                    verbose: bool = False, wall_time: float | None = None,
+                    verbose: bool = False,
                     samples=(0.5,)) -> ShootingResult:
     """Build the exact-discretization NLP for ``mesh`` and solve it with IPOPT.
 
@@ -273,7 +273,7 @@ def shoot_and_solve(problem: SlewProblem, *, mesh: Mesh, guess=None, tol: float 
     x0 = initial_vector(problem, guess, tn0, tmid, lbx, ubx, off, m, N, durations0)
 
     # approximate minimum fill: ~1.6x faster than the default on these KKT systems
-    opts = solver_options(tol=tol, max_iter=max_iter, verbose=verbose, wall_time=wall_time,
+    opts = solver_options(tol=tol, max_iter=max_iter, verbose=verbose,
                           ipopt_options=ipopt_options, extra={"ipopt.mumps_pivot_order": 2})
     G = ca.vertcat(*g)
     solver = ca.nlpsol("slew_zoh", "ipopt", {"x": w, "f": J, "g": G}, opts)

@@ -69,11 +69,12 @@ class Collocation:
         linear dynamics, Radau collocation otherwise.
     path_samples : tuple of float
         Shooting: fractions of each interval where path constraints are also imposed.
-    convergence_rounds, convergence_tol, convergence_budget : int, float, float
+    convergence_rounds, convergence_tol, convergence_max_intervals : int, float, int
         Shooting: interval-halving rounds of the convergence check
         (:func:`flexdyn.slew.arcs.convergence_check`), its stopping tolerance on the
-        relative change of ``t_f``, and the seconds within which up to three more
-        rounds may run.
+        relative change of ``t_f``, and the largest mesh on which up to three more
+        rounds may run (every budget is a count, never a wall-clock time, so that an
+        answer does not depend on the machine's load).
     optimal_tol : float
         Status ``"optimal"`` needs the last observed relative change of ``t_f`` below
         this; otherwise ``"optimal-unconverged"`` (the change is in ``convergence``).
@@ -98,7 +99,7 @@ class Collocation:
     convergence_rounds: int = 2
     convergence_tol: float = 1e-9
     optimal_tol: float = 1e-7
-    convergence_budget: float = 2.0
+    convergence_max_intervals: int = 1000
 
 
 def check_consistency(problem: SlewProblem) -> None:
@@ -211,8 +212,7 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
             raw, refined = refine_structure(
                 problem, raw=raw, solve_nlp=transcribe_and_solve, guess_from=_guess_from,
                 history=history, record=_history, rounds=method.max_rounds, intervals=nref,
-                kw=dict(kw, max_iter=method.refine_max_iter,
-                        wall_time=max(1.0, 1.5 * max(h["time"] for h in history))))
+                kw=dict(kw, max_iter=method.refine_max_iter))
         else:
             raw, refined = _collocation_structure(problem, raw, method, transcribe_and_solve,
                                                   history, kw, nref)
@@ -234,8 +234,7 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
         try:
             raw_new = transcribe_and_solve(design, mesh=mesh, degree=raw.tables.degree,
                                            guess=_guess_from(raw),
-                                           **dict(kw, max_iter=method.refine_max_iter,
-                                                        wall_time=_budget(history)))
+                                           **dict(kw, max_iter=method.refine_max_iter))
         except (ConvergenceError, InfeasibleError):
             break
         raw_new.problem = problem
@@ -252,8 +251,8 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
             tol=method.convergence_tol,
             where=None if refined else (lambda r: _jump_intervals(r, problem)),
             extra_rounds=3 if refined else method.convergence_rounds - 1,
-            budget=method.convergence_budget,
-            kw=dict(kw, max_iter=method.refine_max_iter, wall_time=_budget(history)))
+            max_intervals=method.convergence_max_intervals,
+            kw=dict(kw, max_iter=method.refine_max_iter))
         raw_c.problem = problem
         sol_c = SlewSolution(raw=raw_c, history=history)
         ver_c = verify(sol_c)
@@ -315,8 +314,7 @@ def _collocation_structure(problem, raw, method, transcribe_and_solve, history, 
         try:
             raw_new = transcribe_and_solve(problem, mesh=new_mesh, degree=method.refine_degree,
                                            guess=_guess_from(raw),
-                                           **dict(kw, max_iter=method.refine_max_iter,
-                                                    wall_time=_budget(history)))
+                                           **dict(kw, max_iter=method.refine_max_iter))
         except (ConvergenceError, InfeasibleError):
             break
         history.append(_history(raw_new, f"switch-time refinement {rnd + 1}"))
@@ -332,11 +330,6 @@ def _collocation_structure(problem, raw, method, transcribe_and_solve, history, 
         refined = False
 
     return raw, refined
-
-
-def _budget(history) -> float:
-    """Wall-time limit of a refinement solve: 5x the slowest solve so far, at least 2 s."""
-    return max(2.0, 5.0 * max(h["time"] for h in history))
 
 
 def _backed_off(design: SlewProblem, original: SlewProblem, solution) -> SlewProblem:
