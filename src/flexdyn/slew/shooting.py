@@ -33,14 +33,16 @@ Costates: with CasADi's Lagrangian :math:`J + \mu^T g`, stationarity in
 
 from __future__ import annotations
 
-import time as _time
 from dataclasses import dataclass
 
 import numpy as np
 
-from flexdyn.slew.collocation import (TranscriptionResult, initial_vector, raise_failure,
-                                      solver_options, variable_bounds)
+from flexdyn.slew.collocation import TranscriptionResult
 from flexdyn.slew.mesh import Mesh, RadauTables
+from flexdyn.slew.nlp import (ConstraintStack, Scaling, add_endpoint_constraints,
+                              add_path_constraint, add_time_constraint, decision_variables,
+                              initial_vector, interval_row, objective, raise_failure,
+                              row_scales, run_ipopt, solver_options, variable_bounds)
 from flexdyn.slew.problem import SlewProblem
 
 __all__ = ["ShootingResult", "shoot_and_solve", "exponential_function", "blocks_of",
@@ -165,8 +167,8 @@ def _groups(mesh: Mesh, samples):
 
 def shoot_and_solve(problem: SlewProblem, *, mesh: Mesh, guess=None, tol: float = 1e-10,
                     max_iter: int = 3000, ipopt_options: dict | None = None,
-                    verbose: bool = False,
-                    samples=(0.5,)) -> ShootingResult:
+                    verbose: bool = False, samples=(0.5,),
+                    scaling: Scaling | None = None) -> ShootingResult:
     """Build the exact-discretization NLP for ``mesh`` and solve it with IPOPT.
 
     Parameters
@@ -178,129 +180,115 @@ def shoot_and_solve(problem: SlewProblem, *, mesh: Mesh, guess=None, tol: float 
         ``guess(t_nodes, t_mid) -> (X, U)`` (states at the nodes, controls at midpoints).
     samples : sequence of float
         Fractions in ``(0, 1)`` of each interval where path constraints are also imposed.
+    scaling : Scaling, optional
+        Variable and constraint scaling (:mod:`flexdyn.slew.nlp`); default none.
 
     Raises
     ------
     InfeasibleError, ConvergenceError
         As :func:`flexdyn.slew.collocation.transcribe_and_solve`.
     """
-    import casadi as ca
-
     A, B = problem.dynamics.linear
     n, m = problem.n_states, problem.n_controls
     N = mesh.n_intervals
     n_ph = len(mesh.phases)
+    scaling = scaling or Scaling.identity(n, m)
     durations0 = np.array([p.duration_guess for p in mesh.phases], dtype=float)
     h0 = mesh.interval_lengths(durations0)
     zoh = exponential_function(A, B=B, h_max=4.0 * float(np.max(h0)))
+    w, Xs, Us, Ts = decision_variables(n, N + 1, m, N, n_ph, scaling)
+    stack = ConstraintStack()
+    order, inner = _zoh_defects(stack, problem, mesh, X=Xs, U=Us, T=Ts, zoh=zoh,
+                                samples=samples, sx=scaling.x)
+    add_endpoint_constraints(stack, problem, x_first=Xs[:, 0], x_last=Xs[:, N],
+                             sx=scaling.rows)
+    for c in problem.path:
+        add_path_constraint(stack, c, Xs, N + 1, sx=scaling.rows)
+        for th, ii, Xin in inner:
+            add_path_constraint(stack, c, Xin, ii.size, sx=scaling.rows)
+    _boundary_arcs(stack, problem, mesh, X=Xs, A=A, B=B, sx=scaling.rows)
+    for c in problem.nonlinear_path:  # pragma: no cover - linear problems only
+        raise ValueError("nonlinear path constraints need the collocation transcription")
+    add_time_constraint(stack, problem, Ts, scaling)
+    h, phase_of = interval_row(mesh, Ts)
+    J = objective(problem, Ts, h, Us, scaling)
 
-    Xs = ca.MX.sym("X", n, N + 1)
-    Us = ca.MX.sym("U", m, N)
-    Ts = ca.MX.sym("T", n_ph)
-    w = ca.vertcat(ca.vec(Xs), ca.vec(Us), Ts)
-    groups = _groups(mesh, samples)
+    off = n * (N + 1)
+    lbx, ubx = variable_bounds(problem, mesh, phase_of, w.numel(), off, m, N)
+    tn0 = np.concatenate([[0.0], np.cumsum(h0)])
+    x0 = initial_vector(problem, guess, tn0, tn0[:-1] + 0.5 * h0, lbx, ubx, off, m, N,
+                        durations0)
+    # approximate minimum fill: ~1.6x faster than the default on these KKT systems
+    opts = solver_options(tol=tol, max_iter=max_iter, verbose=verbose,
+                          ipopt_options=ipopt_options, extra={"ipopt.mumps_pivot_order": 2})
+    out = run_ipopt("slew_zoh", w=w, J=J, stack=stack, x0=x0, lbx=lbx, ubx=ubx, opts=opts,
+                    scaling=scaling, n_points=N + 1, N=N, n_phases=n_ph)
+    result = _shooting_result(problem, mesh, out, stack, order)
+    if not result.success:
+        raise_failure(problem, out.status, out.iterations, out.g, stack.lower, stack.upper,
+                      stack.blocks)
+    return result
 
-    g, lbg, ubg, blocks = [], [], [], []
 
-    def add(name, expr, lo, hi, kind):
-        expr = ca.vec(expr)
-        k = expr.numel()
-        start = sum(e.numel() for e in g)
-        g.append(expr)
-        lbg.append(np.broadcast_to(np.asarray(lo, dtype=float).ravel(), (k,)).copy())
-        ubg.append(np.broadcast_to(np.asarray(hi, dtype=float).ravel(), (k,)).copy())
-        blocks.append((name, kind, start, start + k))
+def _zoh_defects(stack, problem, mesh, *, X, U, T, zoh, samples, sx):
+    """Defects :math:`x_{i+1} - \\Phi x_i - \\Gamma u_i`, one exponential per group of
+    intervals sharing ``(phase, fraction)``; returns ``order`` (interval of each stacked
+    defect column, for the multipliers) and the states at the ``samples`` inside the
+    intervals (``(theta, interval indices, states)``, for path constraints)."""
+    import casadi as ca
 
-    # defects per group of intervals sharing one exponential; ``order`` maps the
-    # stacked defect columns back to interval order (for the multipliers)
-    defects, order = [], []
-    inner = []  # (theta, interval indices, states at t_i + theta h_i)
-    for k, f, ii in groups:
-        h = Ts[k] * f
+    defects, order, inner = [], [], []
+    for k, f, ii in _groups(mesh, samples):
+        h = T[k] * f
         Phi, Gam = zoh(h)
-        cols, ucol, nxt_cols = _take(Xs, ii), _take(Us, ii), _take(Xs, ii + 1)
+        cols, ucol, nxt_cols = _take(X, ii), _take(U, ii), _take(X, ii + 1)
         defects.append(nxt_cols - ca.mtimes(Phi, cols) - ca.mtimes(Gam, ucol))
         order.extend(int(i) for i in ii)
         if problem.path:
             for th in samples:
                 Pt, Gt = zoh(h * th)
                 inner.append((th, ii, ca.mtimes(Pt, cols) + ca.mtimes(Gt, ucol)))
-    order = np.asarray(order)
-    add("dynamics (exact zero-order hold)", ca.horzcat(*defects), 0.0, 0.0, "defect")
+    stack.add("dynamics (exact zero-order hold)", ca.horzcat(*defects), 0.0, 0.0, "defect",
+              scale=np.tile(sx, mesh.n_intervals))
+    return np.asarray(order), inner
 
-    for c in problem.initial:
-        add(c.name, ca.mtimes(ca.DM(c.G), Xs[:, 0]), c.lower, c.upper, "initial")
-    for c in problem.final:
-        add(c.name, ca.mtimes(ca.DM(c.G), Xs[:, N]), c.lower, c.upper, "final")
-    for c in problem.path:
-        add(c.name, ca.mtimes(ca.DM(c.G), Xs), np.tile(c.lower, N + 1), np.tile(c.upper, N + 1),
-            "path")
-        for th, ii, Xin in inner:
-            add(c.name, ca.mtimes(ca.DM(c.G), Xin), np.tile(c.lower, ii.size),
-                np.tile(c.upper, ii.size), "path")
-    # boundary arcs: the row held at its bound at every node of the phase, and the
-    # derivatives below its relative degree zero at the entry node (tangency)
+
+def _boundary_arcs(stack, problem, mesh, *, X, A, B, sx):
+    """Boundary arcs: the row held at its bound at every node of the phase, and the
+    derivatives below its relative degree zero at the entry node (tangency)."""
+    import casadi as ca
+
     start = 0
-    for k, p in enumerate(mesh.phases):
+    for p in mesh.phases:
         for ci, row, value in p.boundary:
             c = problem.path[ci].G[row]
             nodes = list(range(start, start + p.intervals + 1))
-            add(f"{problem.path[ci].name} (boundary arc, row {row})",
-                ca.mtimes(ca.DM(c[None, :]), Xs[:, nodes]), value, value, "path")
+            name = problem.path[ci].name
+            stack.add(f"{name} (boundary arc, row {row})",
+                      ca.mtimes(ca.DM(c[None, :]), X[:, nodes]), value, value, "path",
+                      scale=row_scales(c[None, :], sx))
             for deriv, row_k in enumerate(tangency_rows(c, A=A, B=B), start=1):
-                add(f"{problem.path[ci].name} (boundary-arc entry, derivative {deriv})",
-                    ca.mtimes(ca.DM(row_k[None, :]), Xs[:, start]), 0.0, 0.0, "path")
+                stack.add(f"{name} (boundary-arc entry, derivative {deriv})",
+                          ca.mtimes(ca.DM(row_k[None, :]), X[:, start]), 0.0, 0.0, "path",
+                          scale=row_scales(row_k[None, :], sx))
         start += p.intervals
-    for c in problem.nonlinear_path:  # pragma: no cover - linear problems only
-        raise ValueError("nonlinear path constraints need the collocation transcription")
-    add("final time", ca.sum1(Ts), problem.time.lower, problem.time.upper, "time")
 
-    frac = np.concatenate([p.fractions for p in mesh.phases])
-    phase_of = mesh.interval_phase()
-    sel = np.zeros((n_ph, N))
-    sel[phase_of, np.arange(N)] = frac
-    hrow = ca.mtimes(Ts.T, ca.DM(sel))
-    ob = problem.objective
-    J = ob.time * ca.sum1(Ts)
-    if ob.effort > 0:
-        J = J + ob.effort * ca.sum2(hrow * ca.sum1(Us ** 2))
 
+def _shooting_result(problem, mesh, out, stack, order) -> ShootingResult:
+    """Unpack an IPOPT outcome; costates :math:`\\lambda(t_{i+1}) = -\\mu_i`."""
+    n, m = problem.n_states, problem.n_controls
+    N = mesh.n_intervals
     off = n * (N + 1)
-    lbx, ubx = variable_bounds(problem, mesh, phase_of, w.numel(), off, m, N)
-
-    tn0 = np.concatenate([[0.0], np.cumsum(h0)])
-    tmid = tn0[:-1] + 0.5 * h0
-    x0 = initial_vector(problem, guess, tn0, tmid, lbx, ubx, off, m, N, durations0)
-
-    # approximate minimum fill: ~1.6x faster than the default on these KKT systems
-    opts = solver_options(tol=tol, max_iter=max_iter, verbose=verbose,
-                          ipopt_options=ipopt_options, extra={"ipopt.mumps_pivot_order": 2})
-    G = ca.vertcat(*g)
-    solver = ca.nlpsol("slew_zoh", "ipopt", {"x": w, "f": J, "g": G}, opts)
-    lb_all, ub_all = np.concatenate(lbg), np.concatenate(ubg)
-    t_start = _time.perf_counter()
-    res = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lb_all, ubg=ub_all)
-    elapsed = _time.perf_counter() - t_start
-    stats = solver.stats()
-    status = str(stats.get("return_status", "unknown"))
-    wopt = np.asarray(res["x"]).ravel()
-    X = wopt[:off].reshape(N + 1, n).T
-    U = wopt[off: off + m * N].reshape(N, m).T
-    T = wopt[off + m * N:]
-    lam = np.asarray(res["lam_g"]).ravel()
-    gval = np.asarray(res["g"]).ravel()
-    _, _, a, b = blocks[0]
+    X = out.w[:off].reshape(N + 1, n).T
+    U = out.w[off: off + m * N].reshape(N, m).T
+    T = out.w[off + m * N:]
+    _, _, a, b = stack.blocks[0]
     mu = np.empty((n, N))
-    mu[:, order] = lam[a:b].reshape(N, n).T
-    costates = (-mu)[:, :, None]
+    mu[:, order] = out.lam_g[a:b].reshape(N, n).T
     hh = mesh.interval_lengths(T)
-    tn = np.concatenate([[0.0], np.cumsum(hh)])
-    result = ShootingResult(
+    return ShootingResult(
         problem=problem, mesh=mesh, tables=_NODE_TABLE, X=X, U=U, durations=T, h=hh,
-        t_points=tn, costates=costates, status=status,
-        success=bool(stats.get("success", False)) or status == "Solved_To_Acceptable_Level",
-        iterations=int(stats.get("iter_count", -1)), solve_time=elapsed,
-        objective=float(res["f"]), blocks=blocks)
-    if not result.success:
-        raise_failure(problem, status, result.iterations, gval, lb_all, ub_all, blocks)
-    return result
+        t_points=np.concatenate([[0.0], np.cumsum(hh)]), costates=(-mu)[:, :, None],
+        status=out.status, success=out.success, iterations=out.iterations,
+        solve_time=out.solve_time, objective=out.objective, blocks=stack.blocks,
+        warnings=out.warnings)

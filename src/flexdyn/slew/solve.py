@@ -143,10 +143,13 @@ def _guess_from(sol_raw):
 
 
 def _history(raw, label):
-    return {"step": label, "intervals": int(raw.U.shape[1]), "degree": raw.tables.degree,
-            "phases": len(raw.mesh.phases), "t_final": raw.t_final, "objective": raw.objective,
-            "ipopt_status": raw.status, "iterations": raw.iterations,
-            "time": raw.solve_time}
+    entry = {"step": label, "intervals": int(raw.U.shape[1]), "degree": raw.tables.degree,
+             "phases": len(raw.mesh.phases), "t_final": raw.t_final,
+             "objective": raw.objective, "ipopt_status": raw.status,
+             "iterations": raw.iterations, "time": raw.solve_time}
+    if getattr(raw, "warnings", ()):
+        entry["warnings"] = list(raw.warnings)  # CasADi's, captured (never printed)
+    return entry
 
 
 def _time_guess(problem: SlewProblem) -> float:
@@ -171,106 +174,150 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
     """
     method = method or Collocation()
     check_consistency(problem)
+    t0 = _time.perf_counter()
     if problem.has_rate_bounds:
         from flexdyn.slew.rates import augment_rates
 
-        t_start = _time.perf_counter()
         sol = solve(augment_rates(problem), method=method, warm_start=warm_start)
         sol.original = problem
-        sol.solve_time = _time.perf_counter() - t_start
-        return sol
-    transcribe_and_solve = _transcriber(problem, method)
-    shooting = transcribe_and_solve is not _collocation_solve
-    t0 = _time.perf_counter()
-    m = problem.n_controls
-    kw = dict(tol=method.tol, max_iter=method.max_iter, verbose=method.verbose)
-    history = []
-    if warm_start is not None:
-        mesh = warm_start.raw.mesh
-        raw = transcribe_and_solve(problem, mesh=mesh, degree=warm_start.raw.tables.degree,
-                                   guess=_guess_from(warm_start.raw), **kw)
     else:
-        tg = _time_guess(problem)
-        mesh = Mesh.uniform(intervals=method.intervals, n_controls=m, t_final=tg)
-        raw = transcribe_and_solve(problem, mesh=mesh, degree=method.degree, **kw)
-    history.append(_history(raw, "uniform"))
-    refined = False
-    if method.refine and not problem.time.fixed:
+        sol = _Run(problem, method).solve(warm_start)
+    sol.solve_time = _time.perf_counter() - t0
+    return sol
+
+
+class _Run:
+    """One solve of a problem without rate bounds: the steps of :func:`solve` in order."""
+
+    def __init__(self, problem: SlewProblem, method: Collocation):
+        self.problem, self.method = problem, method
+        self.nlp = _transcriber(problem, method)
+        self.shooting = self.nlp is not _collocation_solve
+        self.kw = dict(tol=method.tol, max_iter=method.max_iter, verbose=method.verbose)
+        self.refine_kw = dict(self.kw, max_iter=method.refine_max_iter)
+        self.history = []
+
+    def solve(self, warm_start) -> SlewSolution:
+        problem, method = self.problem, self.method
+        raw = self.first_solve(warm_start)
+        refined = False
+        if method.refine and not problem.time.fixed:
+            raw = self.split_at_jumps(raw)
+            raw, refined = self.arc_structure(raw)
+        raw, design, solution, ver = self.refine_for_verification(raw)
+        convergence = None
+        if self.shooting and method.refine and method.convergence_rounds > 0:
+            raw, solution, ver, convergence = self.check_convergence(raw, design, refined,
+                                                                     solution, ver)
+        solution.verification = ver
+        solution.convergence = convergence
+        solution.status = self.status(ver, refined, convergence)
+        return solution
+
+    def first_solve(self, warm_start):
+        """A warm-started solve on the previous mesh, or one on a uniform mesh."""
+        problem, method = self.problem, self.method
+        if warm_start is not None:
+            raw = self.nlp(problem, mesh=warm_start.raw.mesh,
+                           degree=warm_start.raw.tables.degree,
+                           guess=_guess_from(warm_start.raw), **self.kw)
+        else:
+            mesh = Mesh.uniform(intervals=method.intervals, n_controls=problem.n_controls,
+                                t_final=_time_guess(problem))
+            raw = self.nlp(problem, mesh=mesh, degree=method.degree, **self.kw)
+        self.history.append(_history(raw, "uniform"))
+        return raw
+
+    def split_at_jumps(self, raw):
+        """Split the intervals at control jumps, ``jump_rounds`` times (before reading arcs)."""
+        method = self.method
         for rnd in range(method.jump_rounds):
-            bad = _jump_intervals(raw, problem)
+            bad = _jump_intervals(raw, self.problem)
             if not np.any(bad):
                 break
             mesh = split_intervals(raw.mesh, bad, parts=method.jump_split)
             try:
-                raw = transcribe_and_solve(problem, mesh=mesh, degree=raw.tables.degree,
-                                           guess=_guess_from(raw), **kw)
+                raw = self.nlp(self.problem, mesh=mesh, degree=raw.tables.degree,
+                               guess=_guess_from(raw), **self.kw)
             except (ConvergenceError, InfeasibleError):
                 break
-            history.append(_history(raw, f"mesh refinement at control jumps {rnd + 1}"))
+            self.history.append(_history(raw, f"mesh refinement at control jumps {rnd + 1}"))
+        return raw
+
+    def arc_structure(self, raw):
+        """Switch-time (arc-structure) refinement; returns ``(raw, refined)``."""
+        method = self.method
         nref = method.refine_intervals or method.intervals
-        if shooting:
-            raw, refined = refine_structure(
-                problem, raw=raw, solve_nlp=transcribe_and_solve, guess_from=_guess_from,
-                history=history, record=_history, rounds=method.max_rounds, intervals=nref,
-                kw=dict(kw, max_iter=method.refine_max_iter))
-        else:
-            raw, refined = _collocation_structure(problem, raw, method, transcribe_and_solve,
-                                                  history, kw, nref)
-    solution = SlewSolution(raw=raw, history=history)
-    ver = verify(solution)
-    # mesh refinement for path violations between nodes / final-condition error; path
-    # bounds are backed off by twice the measured violation (the verification always
-    # uses the original bounds)
-    design = problem
-    for rnd in range(method.mesh_rounds):
-        if ver.final_error_rel <= method.verify_tol and ver.path_violation_rel <= method.verify_tol:
-            break
-        bad = _bad_intervals(solution, tol=method.verify_tol)
-        if ver.final_error_rel > method.verify_tol or not np.any(bad):
-            bad[:] = True
-        else:
-            design = _backed_off(design, problem, solution)
-        mesh = split_intervals(raw.mesh, bad, parts=2)
-        try:
-            raw_new = transcribe_and_solve(design, mesh=mesh, degree=raw.tables.degree,
-                                           guess=_guess_from(raw),
-                                           **dict(kw, max_iter=method.refine_max_iter))
-        except (ConvergenceError, InfeasibleError):
-            break
-        raw_new.problem = problem
-        history.append(_history(raw_new, f"mesh refinement {rnd + 1}"))
-        raw = raw_new
-        solution = SlewSolution(raw=raw, history=history)
+        if self.shooting:
+            return refine_structure(
+                self.problem, raw=raw, solve_nlp=self.nlp, guess_from=_guess_from,
+                history=self.history, record=_history, rounds=method.max_rounds,
+                intervals=nref, kw=self.refine_kw)
+        return _collocation_structure(self.problem, raw, method, self.nlp, self.history,
+                                      self.kw, nref)
+
+    def refine_for_verification(self, raw):
+        """Mesh refinement for path violations between nodes / final-condition error.
+
+        Path bounds are backed off by twice the measured violation (the verification
+        always uses the original bounds). Returns ``(raw, design, solution, ver)``.
+        """
+        problem, method = self.problem, self.method
+        tol = method.verify_tol
+        solution = SlewSolution(raw=raw, history=self.history)
         ver = verify(solution)
-    convergence = None
-    if shooting and method.refine and method.convergence_rounds > 0:
+        design = problem
+        for rnd in range(method.mesh_rounds):
+            if ver.final_error_rel <= tol and ver.path_violation_rel <= tol:
+                break
+            bad = _bad_intervals(solution, tol=tol)
+            if ver.final_error_rel > tol or not np.any(bad):
+                bad[:] = True
+            else:
+                design = _backed_off(design, problem, solution)
+            mesh = split_intervals(raw.mesh, bad, parts=2)
+            try:
+                raw_new = self.nlp(design, mesh=mesh, degree=raw.tables.degree,
+                                   guess=_guess_from(raw), **self.refine_kw)
+            except (ConvergenceError, InfeasibleError):
+                break
+            raw_new.problem = problem
+            self.history.append(_history(raw_new, f"mesh refinement {rnd + 1}"))
+            raw = raw_new
+            solution = SlewSolution(raw=raw, history=self.history)
+            ver = verify(solution)
+        return raw, design, solution, ver
+
+    def check_convergence(self, raw, design, refined, solution, ver):
+        """Interval halving (:func:`~flexdyn.slew.arcs.convergence_check`); the finer
+        solve is kept when it verifies (or the coarser one did not)."""
+        problem, method = self.problem, self.method
         raw_c, convergence = convergence_check(
-            design, raw=raw, solve_nlp=transcribe_and_solve, guess_from=_guess_from,
-            history=history, record=_history,
+            design, raw=raw, solve_nlp=self.nlp, guess_from=_guess_from,
+            history=self.history, record=_history,
             rounds=method.convergence_rounds if refined else 1,
             tol=method.convergence_tol,
             where=None if refined else (lambda r: _jump_intervals(r, problem)),
             extra_rounds=3 if refined else method.convergence_rounds - 1,
-            max_intervals=method.convergence_max_intervals,
-            kw=dict(kw, max_iter=method.refine_max_iter))
+            max_intervals=method.convergence_max_intervals, kw=self.refine_kw)
         raw_c.problem = problem
-        sol_c = SlewSolution(raw=raw_c, history=history)
+        sol_c = SlewSolution(raw=raw_c, history=self.history)
         ver_c = verify(sol_c)
-        if ver_c.passed(max(method.verify_tol, 1e-6)) or not ver.passed(max(method.verify_tol, 1e-6)):
-            raw, solution, ver = raw_c, sol_c, ver_c
-    solution.verification = ver
-    solution.convergence = convergence
-    ok = ver.passed(max(method.verify_tol, 1e-6))
-    if not ok:
-        solution.status = "verification-failed"
-    elif not (refined or problem.time.fixed or not method.refine):
-        solution.status = "optimal-unrefined"
-    elif convergence is not None and convergence["change_rel"] > method.optimal_tol:
-        solution.status = "optimal-unconverged"
-    else:
-        solution.status = "optimal"
-    solution.solve_time = _time.perf_counter() - t0
-    return solution
+        tol = max(method.verify_tol, 1e-6)
+        if ver_c.passed(tol) or not ver.passed(tol):
+            return raw_c, sol_c, ver_c, convergence
+        return raw, solution, ver, convergence
+
+    def status(self, ver, refined, convergence) -> str:
+        """``verification-failed``, ``optimal-unrefined``, ``optimal-unconverged`` or ``optimal``."""
+        method = self.method
+        if not ver.passed(max(method.verify_tol, 1e-6)):
+            return "verification-failed"
+        if not (refined or self.problem.time.fixed or not method.refine):
+            return "optimal-unrefined"
+        if convergence is not None and convergence["change_rel"] > method.optimal_tol:
+            return "optimal-unconverged"
+        return "optimal"
 
 
 def _transcriber(problem: SlewProblem, method: Collocation):
