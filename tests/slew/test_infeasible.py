@@ -13,12 +13,15 @@ def test_target_outside_path_constraint(double_integrator):
 
 
 def test_final_time_too_short_for_the_bounds(double_integrator):
-    # min time is 2; allowing at most 1.5 cannot reach the target
+    # min time is 2; allowing at most 1.5 cannot reach the target: named before any NLP
+    # (the minimum-energy bound 12^(1/4) = 1.8612, see test_reachability.py)
     p = double_integrator(time_upper=1.5)
     with pytest.raises(InfeasibleError) as info:
         solve(p)
-    msg = str(info.value)
-    assert "most violated constraint" in msg and ("final" in msg or "dynamics" in msg)
+    assert str(info.value) == (
+        "infeasible: problem 'DI': the final-time upper bound 1.5 is below the minimum time: "
+        "every control within the bounds needs t_f >= 1.861 (minimum-energy bound) "
+        "(raise time.upper or the control bounds)")
 
 
 def test_contradictory_bounds(double_integrator):

@@ -149,10 +149,14 @@ def refine_structure(problem, *, raw, solve_nlp, guess_from, history, record, ro
             bad = _path_bad(new)
             if not np.any(bad):
                 break
+            mesh_s = split_intervals(new.mesh, bad, parts=2)
             try:
-                new = solve_nlp(problem, mesh=split_intervals(new.mesh, bad, parts=2),
-                                guess=guess_from(new), **kw)
-            except (ConvergenceError, InfeasibleError):
+                new = solve_nlp(problem, mesh=mesh_s, guess=guess_from(new), **kw)
+            except (ConvergenceError, InfeasibleError) as exc:
+                history.append({"step": f"switch-time refinement {rnd + 1}, path split "
+                                        f"{sub + 1} (discarded)",
+                                "intervals": mesh_s.n_intervals, "phases": len(mesh_s.phases),
+                                "error": str(exc).split(";")[0]})
                 break
             history.append(record(new, f"switch-time refinement {rnd + 1}, path split {sub + 1}"))
             new_ok = ok(new)
@@ -187,12 +191,15 @@ def convergence_check(problem, *, raw, solve_nlp, guess_from, history, record, k
         mesh = split_intervals(raw.mesh, sel, parts=2)
         if rnd >= rounds and mesh.n_intervals > max_intervals:
             break  # the extra rounds only while the mesh stays small
+        what = "all intervals" if where is None else "intervals at control jumps"
+        label = f"convergence check {rnd + 1} ({what} split in two)"
         try:
             new = solve_nlp(problem, mesh=mesh, guess=guess_from(raw), **kw)
-        except (ConvergenceError, InfeasibleError):
+        except (ConvergenceError, InfeasibleError) as exc:
+            history.append({"step": f"{label} (discarded)", "intervals": mesh.n_intervals,
+                            "phases": len(mesh.phases), "error": str(exc).split(";")[0]})
             break
-        what = "all intervals" if where is None else "intervals at control jumps"
-        history.append(record(new, f"convergence check {rnd + 1} ({what} split in two)"))
+        history.append(record(new, label))
         seq.append(new.t_final)
         change = abs(seq[-1] - seq[-2]) / max(abs(seq[-2]), 1e-300)
         raw = new

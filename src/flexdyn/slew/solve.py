@@ -26,12 +26,14 @@ from flexdyn.slew.collocation import transcribe_and_solve as _collocation_solve
 from flexdyn.slew.arcs import convergence_check, refine_structure
 from flexdyn.slew.shooting import shoot_and_solve
 from flexdyn.slew.mesh import Mesh
-from flexdyn.slew.problem import SlewProblem
+from flexdyn.slew.problem import SlewProblem, TimeSpec
+from flexdyn.slew.reachability import (GUESS_FACTOR, check_reachable, problem_scaling,
+                                       time_estimate, time_lower_bound)
 from flexdyn.slew.refine import control_arcs, split_intervals, structure_mesh
 from flexdyn.slew.solution import SlewSolution
 from flexdyn.slew.verify import propagate, verify
 
-__all__ = ["Collocation", "solve", "check_consistency"]
+__all__ = ["Collocation", "solve", "check_consistency", "check_time_bound"]
 
 
 @dataclass(frozen=True)
@@ -78,6 +80,11 @@ class Collocation:
     optimal_tol : float
         Status ``"optimal"`` needs the last observed relative change of ``t_f`` below
         this; otherwise ``"optimal-unconverged"`` (the change is in ``convergence``).
+    scale : bool
+        Scale the NLP's variables and constraints by the problem's own magnitudes
+        (:func:`flexdyn.slew.reachability.problem_scaling`: the final-time guess, the
+        control bounds, the states of the minimum-energy transfer), so that a problem
+        and its nondimensional form are solved alike.
     """
 
     intervals: int = 60
@@ -100,6 +107,7 @@ class Collocation:
     convergence_tol: float = 1e-9
     optimal_tol: float = 1e-7
     convergence_max_intervals: int = 1000
+    scale: bool = True
 
 
 def check_consistency(problem: SlewProblem) -> None:
@@ -142,6 +150,12 @@ def _guess_from(sol_raw):
     return guess
 
 
+def _discarded(label, mesh, exc):
+    """History entry of a refinement solve that failed (the previous solve is kept)."""
+    return {"step": f"{label} (discarded)", "intervals": mesh.n_intervals,
+            "phases": len(mesh.phases), "error": str(exc).split(";")[0]}
+
+
 def _history(raw, label):
     entry = {"step": label, "intervals": int(raw.U.shape[1]), "degree": raw.tables.degree,
              "phases": len(raw.mesh.phases), "t_final": raw.t_final,
@@ -153,12 +167,58 @@ def _history(raw, label):
 
 
 def _time_guess(problem: SlewProblem) -> float:
+    """``time.guess``; else the fixed time; else :data:`~flexdyn.slew.reachability.GUESS_FACTOR`
+    x the minimum-energy time estimate (10 when there is none), within the time bounds."""
     if problem.time.guess is not None:
         return float(problem.time.guess)
     if problem.time.fixed:
         return float(problem.time.lower)
-    g = 10.0
+    est = time_estimate(problem)
+    g = 10.0 if est is None else GUESS_FACTOR * est
     return float(min(max(g, problem.time.lower), problem.time.upper))
+
+
+def check_time_bound(problem: SlewProblem) -> None:
+    """Raise :class:`InfeasibleError` naming the final-time bound when it is below a
+    proven lower bound on the minimum time (:func:`~flexdyn.slew.reachability.time_lower_bound`)."""
+    if not np.isfinite(problem.time.upper):
+        return
+    lb = time_lower_bound(problem)
+    if lb is None or problem.time.upper >= lb * (1 - 1e-6):
+        return
+    raise InfeasibleError(
+        f"problem '{problem.name}': {_time_bound_words(problem)} is below the minimum "
+        f"time: every control within the bounds needs t_f >= {_floor(lb)} "
+        f"(minimum-energy bound)", advice="raise time.upper or the control bounds")
+
+
+def _time_bound_words(problem: SlewProblem) -> str:
+    t = problem.time
+    return f"the fixed final time {t.upper:g}" if t.fixed else \
+        f"the final-time upper bound {t.upper:g}"
+
+
+def _floor(x: float, digits: int = 4) -> str:
+    """``x`` rounded down to ``digits`` significant digits (a bound stays a bound)."""
+    e = int(np.floor(np.log10(abs(x)))) - digits + 1
+    return f"{np.floor(x / 10.0 ** e) * 10.0 ** e:.{max(-e, 0)}f}"
+
+
+def _diagnose_time_bound(problem: SlewProblem, method, exc) -> None:
+    """After a failed solve with a finite ``time.upper``: solve without it; if the minimum
+    time exceeds the bound, raise an error naming the bound instead of ``exc``."""
+    if not np.isfinite(problem.time.upper):
+        return
+    free = problem.with_changes(time=TimeSpec(guess=problem.time.guess, lower=0.0))
+    try:
+        t_min = solve(free, method=method).t_final
+    except (ConvergenceError, InfeasibleError):
+        return
+    if t_min > problem.time.upper * (1 + 1e-9):
+        raise InfeasibleError(
+            f"problem '{problem.name}': {_time_bound_words(problem)} is below the minimum "
+            f"time {t_min:.6g} (solved without the bound)",
+            advice="raise time.upper or the control bounds") from exc
 
 
 def solve(problem: SlewProblem, *, method: Collocation | None = None,
@@ -174,32 +234,55 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
     """
     method = method or Collocation()
     check_consistency(problem)
+    check_reachable(problem)
+    check_time_bound(problem)
     t0 = _time.perf_counter()
-    if problem.has_rate_bounds:
-        from flexdyn.slew.rates import augment_rates
-
-        sol = solve(augment_rates(problem), method=method, warm_start=warm_start)
-        sol.original = problem
-    else:
-        sol = _Run(problem, method).solve(warm_start)
+    try:
+        if problem.has_rate_bounds:
+            sol = _solve_rate_bounded(problem, method, warm_start)
+        else:
+            sol = _Run(problem, method, warm_start).solve()
+    except (ConvergenceError, InfeasibleError) as exc:
+        if warm_start is None:
+            _diagnose_time_bound(problem, method, exc)
+        raise
     sol.solve_time = _time.perf_counter() - t0
+    return sol
+
+
+def _solve_rate_bounded(problem, method, warm_start) -> SlewSolution:
+    """Solve the augmented problem (:mod:`flexdyn.slew.rates`); the final-time guess comes
+    from the original problem (its control bounds), which the augmentation keeps only as
+    path constraints."""
+    from dataclasses import replace
+
+    from flexdyn.slew.rates import augment_rates
+
+    aug = augment_rates(problem)
+    if aug.time.guess is None and not aug.time.fixed:
+        aug = aug.with_changes(time=replace(aug.time, guess=_time_guess(problem)))
+    sol = _Run(aug, method, warm_start).solve()
+    sol.original = problem
     return sol
 
 
 class _Run:
     """One solve of a problem without rate bounds: the steps of :func:`solve` in order."""
 
-    def __init__(self, problem: SlewProblem, method: Collocation):
-        self.problem, self.method = problem, method
+    def __init__(self, problem: SlewProblem, method: Collocation, warm_start=None):
+        self.problem, self.method, self.warm_start = problem, method, warm_start
         self.nlp = _transcriber(problem, method)
         self.shooting = self.nlp is not _collocation_solve
+        self.t_guess = warm_start.t_final if warm_start is not None else _time_guess(problem)
         self.kw = dict(tol=method.tol, max_iter=method.max_iter, verbose=method.verbose)
+        if method.scale:
+            self.kw["scaling"] = problem_scaling(problem, self.t_guess)
         self.refine_kw = dict(self.kw, max_iter=method.refine_max_iter)
         self.history = []
 
-    def solve(self, warm_start) -> SlewSolution:
+    def solve(self) -> SlewSolution:
         problem, method = self.problem, self.method
-        raw = self.first_solve(warm_start)
+        raw = self.first_solve(self.warm_start)
         refined = False
         if method.refine and not problem.time.fixed:
             raw = self.split_at_jumps(raw)
@@ -223,7 +306,7 @@ class _Run:
                            guess=_guess_from(warm_start.raw), **self.kw)
         else:
             mesh = Mesh.uniform(intervals=method.intervals, n_controls=problem.n_controls,
-                                t_final=_time_guess(problem))
+                                t_final=self.t_guess)
             raw = self.nlp(problem, mesh=mesh, degree=method.degree, **self.kw)
         self.history.append(_history(raw, "uniform"))
         return raw
@@ -236,12 +319,14 @@ class _Run:
             if not np.any(bad):
                 break
             mesh = split_intervals(raw.mesh, bad, parts=method.jump_split)
+            label = f"mesh refinement at control jumps {rnd + 1}"
             try:
                 raw = self.nlp(self.problem, mesh=mesh, degree=raw.tables.degree,
                                guess=_guess_from(raw), **self.kw)
-            except (ConvergenceError, InfeasibleError):
+            except (ConvergenceError, InfeasibleError) as exc:
+                self.history.append(_discarded(label, mesh, exc))
                 break
-            self.history.append(_history(raw, f"mesh refinement at control jumps {rnd + 1}"))
+            self.history.append(_history(raw, label))
         return raw
 
     def arc_structure(self, raw):
@@ -279,7 +364,8 @@ class _Run:
             try:
                 raw_new = self.nlp(design, mesh=mesh, degree=raw.tables.degree,
                                    guess=_guess_from(raw), **self.refine_kw)
-            except (ConvergenceError, InfeasibleError):
+            except (ConvergenceError, InfeasibleError) as exc:
+                self.history.append(_discarded(f"mesh refinement {rnd + 1}", mesh, exc))
                 break
             raw_new.problem = problem
             self.history.append(_history(raw_new, f"mesh refinement {rnd + 1}"))
@@ -362,7 +448,8 @@ def _collocation_structure(problem, raw, method, transcribe_and_solve, history, 
             raw_new = transcribe_and_solve(problem, mesh=new_mesh, degree=method.refine_degree,
                                            guess=_guess_from(raw),
                                            **dict(kw, max_iter=method.refine_max_iter))
-        except (ConvergenceError, InfeasibleError):
+        except (ConvergenceError, InfeasibleError) as exc:
+            history.append(_discarded(f"switch-time refinement {rnd + 1}", new_mesh, exc))
             break
         history.append(_history(raw_new, f"switch-time refinement {rnd + 1}"))
         raw = raw_new
