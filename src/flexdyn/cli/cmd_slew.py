@@ -22,31 +22,58 @@ def register(subparsers) -> None:
 
 
 def _slew(args) -> int:
-    from flexdyn.io.output import OutputDir, to_jsonable
+    from flexdyn.errors import NumericalError
+    from flexdyn.io.output import OutputDir
     from flexdyn.slew import solve
     from flexdyn.slew.spec import load_problem
 
     problem, method = load_problem(args.problem)
     if args.out:
         OutputDir(args.out)  # validates the target before the (long) solve
-    solution = solve(problem, method=method)
+    try:
+        solution = solve(problem, method=method)
+    except NumericalError as exc:
+        if args.json:  # exit 3 with --json: still one JSON object on stdout
+            _print_json({"problem": problem.name, "status": exc.status, "message": exc.message,
+                         "advice": exc.advice, "t_final": None})
+        raise
     summary = solution.summary()
     if args.out:
         with OutputDir(args.out) as out:
             out.write_json("result.json", summary)
             solution.plot(path=out.path / "solution.png")
     if args.json:
-        print(json.dumps(to_jsonable(summary), indent=2))
+        _print_json(summary)
     else:
-        v = solution.verification
-        print(f"{problem.name}: t_final = {solution.t_final:.9g}  status = {solution.status}")
-        print(f"  verification on {v.plant}: final error {v.final_error_rel:.2e} (rel), "
-              f"path violation {v.path_violation_rel:.2e} (rel), spillover {v.spillover}")
-        if v.hamiltonian_spread_rel is not None:
-            print(f"  Hamiltonian {v.hamiltonian_mean:.6g} (spread {v.hamiltonian_spread_rel:.1e}),"
-                  f" switching-function consistency {v.switching_consistency}")
+        print(_text_report(solution))
     sys.stdout.flush()
     return 0 if solution.status.startswith("optimal") else 3
+
+
+def _print_json(data) -> None:
+    from flexdyn.io.output import to_jsonable
+
+    print(json.dumps(to_jsonable(data), indent=2))
+
+
+def _fmt(x, spec: str) -> str:
+    return "n/a" if x is None else format(x, spec)
+
+
+def _text_report(solution) -> str:
+    """The summary of ``flexdyn slew`` without ``--json``."""
+    v = solution.verification
+    lines = [f"{solution.problem.name}: t_final = {solution.t_final:.9g}  "
+             f"status = {solution.status}",
+             f"  verification on {v.plant}: final error {v.final_error_rel:.2e} (rel), "
+             f"path violation {v.path_violation_rel:.2e} (rel), peak deflection "
+             f"{_fmt(v.peak_deflection, '.4g')}, spillover {_fmt(v.spillover, '.3g')}"]
+    if v.hamiltonian_spread_rel is not None:
+        lines.append(f"  Hamiltonian {v.hamiltonian_mean:.6g} (spread "
+                     f"{v.hamiltonian_spread_rel:.1e}), switching-function consistency "
+                     f"{_fmt(v.switching_consistency, '.3g')}")
+    lines += [f"  note: {note}" for note in solution.notes()]
+    return "\n".join(lines)
 
 
 def _study(args) -> int:

@@ -74,6 +74,20 @@ class _DynamicsBase:
     flex_groups: tuple[str, ...]
     linear: tuple[np.ndarray, np.ndarray] | None
 
+    def unit_of(self, name: str) -> str:
+        """SI unit of a state or group (``""`` if unknown or mixed), from ``state_units``."""
+        units = tuple(getattr(self, "state_units", ()) or ())
+        if len(units) != self.n_states:
+            return ""
+        G = self.group(name)
+        used = {units[j] for j in np.nonzero(np.any(np.abs(G) > 0, axis=0))[0]}
+        return used.pop() if len(used) == 1 else ""
+
+    def control_unit(self, k: int) -> str:
+        """SI unit of control ``k`` (``""`` if unknown), from ``control_units``."""
+        units = tuple(getattr(self, "control_units", ()) or ())
+        return units[k] if len(units) == self.n_controls else ""
+
     def group(self, name: str) -> np.ndarray:
         """The matrix ``G`` of group ``name`` (``value = G @ x``)."""
         if name in self.groups:
@@ -102,6 +116,8 @@ class LinearDynamics(_DynamicsBase):
         Group used to measure flexible motion (spillover, peak deflection).
     flex_groups : tuple of str
         Groups that must vanish for "zero terminal flex".
+    state_units, control_units : tuple of str
+        SI unit of each state and control (``()``: unknown), for labels.
     """
 
     A: np.ndarray
@@ -112,6 +128,8 @@ class LinearDynamics(_DynamicsBase):
     deflection: str | None = None
     flex_groups: tuple[str, ...] = ()
     description: str = "linear"
+    state_units: tuple[str, ...] = ()
+    control_units: tuple[str, ...] = ()
 
     def __post_init__(self):
         A = as_matrix(self.A, name="A")
@@ -178,7 +196,7 @@ class NonlinearDynamics(_DynamicsBase):
         ``builder(x, u) -> xdot`` written with ``casadi`` operations on SX vectors
         (``casadi.sin`` etc.); it is called once to build an SX ``Function``.
     n_states, n_controls : int
-    state_names, control_names, groups, deflection, flex_groups
+    state_names, control_names, groups, deflection, flex_groups, state_units, control_units
         As for :class:`LinearDynamics`.
     """
 
@@ -191,6 +209,8 @@ class NonlinearDynamics(_DynamicsBase):
     deflection: str | None = None
     flex_groups: tuple[str, ...] = ()
     description: str = "nonlinear"
+    state_units: tuple[str, ...] = ()
+    control_units: tuple[str, ...] = ()
 
     def __post_init__(self):
         if not self.state_names:
@@ -259,6 +279,15 @@ class NonlinearDynamics(_DynamicsBase):
 # ----------------------------------------------------------------------------- M-C-K
 
 
+def _translational(n: int, m: int, *, blocks: int) -> dict:
+    """Units of M-C-K models (SI, translational): positions m, velocities m/s, forces N;
+    ``blocks`` alternating position/velocity blocks of ``n`` states."""
+    units = ()
+    for b in range(blocks):
+        units += ("m" if b % 2 == 0 else "m/s",) * n
+    return {"state_units": units, "control_units": ("N",) * m}
+
+
 def _mck_check(M, C, K, B):
     M = as_matrix(M, name="M")
     n = M.shape[0]
@@ -293,7 +322,8 @@ def mck_dynamics(*, M, C, K, B) -> LinearDynamics:
               "flexdot": np.hstack([Z, Pf])}
     names = tuple(f"x{i + 1}" for i in range(n)) + tuple(f"v{i + 1}" for i in range(n))
     return LinearDynamics(A=A, B=Bf, state_names=names, groups=groups, deflection="flex",
-                          flex_groups=("flex", "flexdot"), description="mck (physical)")
+                          flex_groups=("flex", "flexdot"), description="mck (physical)",
+                          **_translational(n, B.shape[1], blocks=2))
 
 
 def _flex_projector(M, K) -> np.ndarray:
@@ -366,7 +396,10 @@ def modal_dynamics(*, M, C, K, B) -> LinearDynamics:
 
     :math:`\bar M \ddot q + \bar C \dot q + \bar K q = V^T B u` (Wojdakowski 2015, eq.
     4.17; for non-proportional damping the full :math:`\bar C` is kept). Groups ``x``
-    (``V q``), ``v`` (``V qdot``), ``q``, ``qdot``.
+    (``V q``), ``v`` (``V qdot``), ``q``, ``qdot``, and ``flex``/``flexdot``, the physical
+    positions/velocities minus their rigid-body part as in :func:`mck_dynamics`
+    (``P_f V q``: the flexible modes' share), which is the deflection measured for peak
+    deflection and spillover, so both forms report the same numbers.
     """
     M, C, K, B = _mck_check(M, C, K, B)
     mm = modal_model(M=M, C=C, K=K)
@@ -376,11 +409,14 @@ def modal_dynamics(*, M, C, K, B) -> LinearDynamics:
     Bf = np.vstack([np.zeros((n, B.shape[1])), Minv @ mm.V.T @ B])
     Z = np.zeros((n, n))
     I = np.eye(n)
+    PfV = _flex_projector(M, K) @ mm.V
     groups = {"x": np.hstack([mm.V, Z]), "v": np.hstack([Z, mm.V]),
-              "q": np.hstack([I, Z]), "qdot": np.hstack([Z, I])}
+              "q": np.hstack([I, Z]), "qdot": np.hstack([Z, I]),
+              "flex": np.hstack([PfV, Z]), "flexdot": np.hstack([Z, PfV])}
     names = tuple(f"q{i + 1}" for i in range(n)) + tuple(f"qdot{i + 1}" for i in range(n))
-    return LinearDynamics(A=A, B=Bf, state_names=names, groups=groups,
-                          description="mck (modal)")
+    return LinearDynamics(A=A, B=Bf, state_names=names, groups=groups, deflection="flex",
+                          flex_groups=("flex", "flexdot"), description="mck (modal)",
+                          **_translational(n, B.shape[1], blocks=2))
 
 
 def rigid_flex_dynamics(*, M, C, K, B) -> LinearDynamics:
@@ -406,7 +442,8 @@ def rigid_flex_dynamics(*, M, C, K, B) -> LinearDynamics:
     names = (tuple(f"X{i + 1}" for i in range(n)) + tuple(f"Xdot{i + 1}" for i in range(n))
              + tuple(f"x{i + 1}" for i in range(n)) + tuple(f"xdot{i + 1}" for i in range(n)))
     return LinearDynamics(A=A, B=Bf, state_names=names, groups=groups, deflection="x",
-                          flex_groups=("x", "xdot"), description="rigid + flex (physical)")
+                          flex_groups=("x", "xdot"), description="rigid + flex (physical)",
+                          **_translational(n, m, blocks=4))
 
 
 def modal_rigid_flex_dynamics(*, M, C, K, B) -> LinearDynamics:
@@ -438,4 +475,5 @@ def modal_rigid_flex_dynamics(*, M, C, K, B) -> LinearDynamics:
     names = (tuple(f"X{i + 1}" for i in range(n)) + tuple(f"Xdot{i + 1}" for i in range(n))
              + tuple(f"q{i + 1}" for i in range(n)) + tuple(f"qdot{i + 1}" for i in range(n)))
     return LinearDynamics(A=A, B=Bf, state_names=names, groups=groups, deflection="x",
-                          flex_groups=("q", "qdot"), description="rigid + flex (modal)")
+                          flex_groups=("q", "qdot"), description="rigid + flex (modal)",
+                          **_translational(n, m, blocks=4))

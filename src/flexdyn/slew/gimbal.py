@@ -43,6 +43,10 @@ _PHYS_GROUPS = {
     "deflection": _E8[[0, 1]] - _E8[[4, 5]], "deflection_rate": _E8[[2, 3]] - _E8[[6, 7]],
 }
 _PHYS_NAMES = ("theta1", "theta2", "omega1", "omega2", "phi1", "phi2", "phidot1", "phidot2")
+# SI units of the states [th, w, ph, dph] (and of the modal [q, dq]) and of the torques
+_UNITS = {"state_units": ("rad",) * 2 + ("rad/s",) * 2 + ("rad",) * 2 + ("rad/s",) * 2,
+          "control_units": ("N m", "N m")}
+_MODAL_UNITS = {"state_units": ("rad",) * 4 + ("rad/s",) * 4}
 
 
 def dgm_rigid() -> NonlinearDynamics:
@@ -60,7 +64,9 @@ def dgm_rigid() -> NonlinearDynamics:
                              state_names=("theta1", "theta2", "omega1", "omega2"),
                              control_names=("tau1", "tau2"),
                              groups={"theta": E[[0, 1]], "omega": E[[2, 3]]},
-                             description="DGM rigid (eq. 5.1)")
+                             description="DGM rigid (eq. 5.1)",
+                             state_units=("rad", "rad", "rad/s", "rad/s"),
+                             control_units=("N m", "N m"))
 
 
 def dgm_elastic() -> NonlinearDynamics:
@@ -81,7 +87,7 @@ def dgm_elastic() -> NonlinearDynamics:
                              control_names=("tau1", "tau2"), groups=dict(_PHYS_GROUPS),
                              deflection="deflection",
                              flex_groups=("deflection", "deflection_rate"),
-                             description="DGM elastic joints, nonlinear (eq. 5.19)")
+                             description="DGM elastic joints, nonlinear (eq. 5.19)", **_UNITS)
 
 
 def dgm_linearized() -> LinearDynamics:
@@ -97,7 +103,7 @@ def dgm_linearized() -> LinearDynamics:
     return LinearDynamics(A=A, B=B, state_names=_PHYS_NAMES, control_names=("tau1", "tau2"),
                           groups=dict(_PHYS_GROUPS), deflection="deflection",
                           flex_groups=("deflection", "deflection_rate"),
-                          description="DGM linearized (eq. 5.25)")
+                          description="DGM linearized (eq. 5.25)", **_UNITS)
 
 
 def modal_to_physical() -> np.ndarray:
@@ -125,7 +131,8 @@ def dgm_modal_fictitious() -> LinearDynamics:
                           state_names=("q1", "q2", "q3", "q4", "dq1", "dq2", "dq3", "dq4"),
                           control_names=("tt1", "tt2", "tau1", "tau2"), groups=groups,
                           deflection="deflection", flex_groups=("q_flex", "qdot_flex"),
-                          description="DGM modal + fictitious torques (eq. 5.30)")
+                          description="DGM modal + fictitious torques (eq. 5.30)",
+                          control_units=("N m",) * 4, **_MODAL_UNITS)
 
 
 def fictitious_torques(*, theta2, omega1, omega2, theta1_ddot):
@@ -194,7 +201,8 @@ def dgm_modal_fictitious_eliminated() -> NonlinearDynamics:
                              groups=dict(lin.groups), deflection="deflection",
                              flex_groups=("q_flex", "qdot_flex"),
                              description="DGM modal + fictitious torques (eq. 5.30, "
-                                         "constraints eliminated)")
+                                         "constraints eliminated)",
+                             control_units=("N m", "N m"), **_MODAL_UNITS)
 
 
 def fictitious_torques_of(x: np.ndarray) -> np.ndarray:

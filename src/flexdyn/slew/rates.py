@@ -43,6 +43,9 @@ def augmented_dynamics(dyn):
     rates = tuple(f"d{c}/dt" for c in dyn.control_names)
     common = dict(state_names=names, control_names=rates, groups=groups,
                   deflection=dyn.deflection, flex_groups=tuple(dyn.flex_groups))
+    su, cu = tuple(dyn.state_units or ()), tuple(dyn.control_units or ())
+    if len(su) == n and len(cu) == m:
+        common.update(state_units=su + cu, control_units=tuple(f"{u}/s" for u in cu))
     if dyn.linear is not None:
         A, B = dyn.linear
         At = np.block([[A, B], [np.zeros((m, n)), np.zeros((m, m))]])

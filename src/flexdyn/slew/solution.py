@@ -170,11 +170,41 @@ class SlewSolution:
         return sig
 
     # -- reporting ----------------------------------------------------------------------
+    def final_controls(self) -> np.ndarray:
+        """Control values at ``t_f`` (shape ``(m,)``; continuous with rate bounds)."""
+        return self.control(np.array([self.t_final]))[:, 0]
+
+    def notes(self) -> list[str]:
+        """Remarks the user should read beside the numbers (one line each).
+
+        With control-rate bounds the controls are continuous, and unless
+        ``controls.final`` is given their values at ``t_f`` are free: the optimum may end
+        with a control at its bound. The verification then holds that value after
+        ``t_f`` (rate zero), so the reported spillover is the response to it.
+        """
+        orig = self.original
+        if orig is None:
+            return []
+        given = orig.final_control or (None,) * orig.n_controls
+        uf = self.final_controls()
+        lo, hi = orig.control_lower, orig.control_upper
+        rng = np.where(np.isfinite(hi - lo), hi - lo, 1.0)
+        names = orig.dynamics.control_names
+        ends = [f"{names[k]} = {uf[k]:.4g}" for k in range(orig.n_controls)
+                if given[k] is None and abs(uf[k]) > 1e-6 * rng[k]]
+        if not ends:
+            return []
+        return [f"the controls end at {', '.join(ends)} (no controls.final given: the end "
+                f"values are free); after t_f the verification holds them (rate 0), so the "
+                f"spillover is the response to that force; give controls.final, e.g. 0, "
+                f"to end at zero"]
+
     def summary(self) -> dict:
         """JSON-able summary: ``t_final``, ``status``, ``verification`` and the solves."""
         return {"problem": self.problem.name, "t_final": self.t_final, "status": self.status,
                 "objective": self.objective, "solve_time": self.solve_time,
                 "verification": self.verification.as_dict() if self.verification else None,
+                "final_controls": self.final_controls(), "notes": self.notes(),
                 "convergence": self.convergence,
                 "mesh": {"intervals": int(self.raw.U.shape[1]),
                          "degree": self.raw.tables.degree,

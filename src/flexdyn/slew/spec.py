@@ -13,7 +13,9 @@ Accepted form (issue 6; every number checked finite, nothing evaluated)::
 ``dynamics.type``: ``mck`` (``coordinates: physical | modal``), ``rigid_flex`` (the
 slew model of thesis eq. 3.9, ``coordinates: physical | modal``), ``linear`` (``A``,
 ``B``) or ``builtin`` (``model``: ``dgm_elastic``, ``dgm_linearized``,
-``dgm_fictitious``, ``dgm_rigid``). Endpoint entries are a list (``null`` entries
+``dgm_fictitious``, ``dgm_rigid``); optional ``state_units``/``control_units`` (lists of
+strings, for figure labels; M-C-K models default to m, m/s and N, the DGM to rad, rad/s
+and N m). Endpoint entries are a list (``null`` entries
 free) or ``{lower: [...], upper: [...]}``; ``controls`` may add ``rate_lower``/
 ``rate_upper`` (bounds on du/dt) and ``initial``/``final`` control values (need rate
 bounds); ``terminal_zero_flex: true`` adds the
@@ -54,6 +56,8 @@ class DynamicsSpec(_Strict):
     B: Matrix | None = None
     A: Matrix | None = None
     model: Literal["dgm_elastic", "dgm_linearized", "dgm_fictitious", "dgm_rigid"] | None = None
+    state_units: list[str] | None = None
+    control_units: list[str] | None = None
 
 
 class BoundSpec(_Strict):
@@ -143,6 +147,21 @@ def _unbool_on(data: dict) -> dict:
 
 
 def _dynamics(spec: DynamicsSpec):
+    """The dynamics of ``spec``, with its ``state_units``/``control_units`` if given."""
+    from dataclasses import replace
+
+    dyn = _model(spec)
+    for fld, size in (("state_units", dyn.n_states), ("control_units", dyn.n_controls)):
+        units = getattr(spec, fld)
+        if units is not None:
+            if len(units) != size:
+                raise InputError(f"expected {size} units, got {len(units)}", item="dynamics",
+                                 field=fld)
+            dyn = replace(dyn, **{fld: tuple(units)})
+    return dyn
+
+
+def _model(spec: DynamicsSpec):
     from flexdyn.slew import dynamics as D
     from flexdyn.slew import gimbal as Gm
 
