@@ -1,4 +1,4 @@
-"""Thesis cases (Wojdakowski 2015) against Table 1/2 as corrected in wojdakowski-cases.md.
+"""Thesis cases (Wojdakowski 2015) against Table 1/2 as corrected in docs/slew.md.
 
 Fast: P1 (its optimum is the rigid azimuth axis' closed form), P10, P11 and P8 (the
 same optimum in two formulations). Slow (``-m slow``): the whole Table 1/2.

@@ -1,4 +1,4 @@
-"""Models against the thesis' values (as corrected in wojdakowski-cases.md)."""
+"""Models against the thesis' values (as corrected in docs/slew.md)."""
 
 import numpy as np
 

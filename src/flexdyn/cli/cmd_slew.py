@@ -15,9 +15,14 @@ def register(subparsers) -> None:
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--out", help="directory for result.json and a figure")
     p.set_defaults(func=_slew)
-    s = subparsers.add_parser("slew-study", help="reproduce a study (Wojdakowski 2015 tables)")
+    s = subparsers.add_parser("slew-study", help="reproduce a study (Wojdakowski 2015 tables)",
+                              description="Solve and verify the thesis cases (P1-P12), the "
+                              "baselines, and write tables.md, results.json and figures/. "
+                              "One progress line per stage goes to stderr.")
     s.add_argument("study", choices=["thesis"], help="which study")
     s.add_argument("--out", required=True, help="output directory")
+    s.add_argument("--cases", help="comma-separated subset of the cases, e.g. P1,P8 "
+                   "(default: all of Table 1 and Table 2)")
     s.set_defaults(func=_study)
 
 
@@ -77,10 +82,24 @@ def _text_report(solution) -> str:
 
 
 def _study(args) -> int:
-    from flexdyn.cases.wojdakowski_study import format_tables, write_study
+    from flexdyn.cases.wojdakowski_study import (TABLE1_CASES, TABLE2_CASES, format_tables,
+                                                 write_study)
+    from flexdyn.errors import InputError
     from flexdyn.io.output import OutputDir
 
+    cases = None
+    if args.cases:
+        cases = tuple(c.strip() for c in args.cases.split(",") if c.strip())
+        known = TABLE1_CASES + TABLE2_CASES
+        bad = [c for c in cases if c not in known]
+        if bad or not cases:
+            raise InputError(f"unknown case {bad[0] if bad else args.cases!r}; known: "
+                             f"{', '.join(known)}", source="--cases")
+
+    def progress(line: str) -> None:  # one line per stage, also when not on a terminal
+        print(f"flexdyn slew-study: {line}", file=sys.stderr, flush=True)
+
     with OutputDir(args.out) as out:
-        study = write_study(out)
+        study = write_study(out, cases=cases, progress=progress)
     print(format_tables(study))
     return 0

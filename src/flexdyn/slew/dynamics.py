@@ -425,7 +425,7 @@ def rigid_flex_dynamics(*, M, C, K, B) -> LinearDynamics:
     State ``[X, Xdot, x, xdot]``: :math:`\ddot X = M^{-1} B u` and
     :math:`M\ddot x + C\dot x + Kx = B u` (the 12-state form of Wojdakowski 2015, eq.
     4.15/4.16 for three masses; the printed A matrix lost its rows, see
-    wojdakowski-cases.md). Groups ``X``, ``Xdot``, ``x``, ``xdot``, ``y = X + x``;
+    docs/slew.md, "Thesis values and corrections"). Groups ``X``, ``Xdot``, ``x``, ``xdot``, ``y = X + x``;
     deflection group ``x``; zero terminal flex sets ``x`` and ``xdot``.
     """
     M, C, K, B = _mck_check(M, C, K, B)

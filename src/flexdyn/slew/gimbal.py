@@ -19,7 +19,7 @@ Numbers: :math:`I_1 = diag(4,4,6)`, :math:`I_2 = diag(2,2,4)`, rotors diag(1,1,1
   with the equality path constraints
   :math:`\tilde\tau_1 = 4\dot\theta_1\dot\theta_2 sc - (2s^2+4c^2)\ddot\theta_1`,
   :math:`\tilde\tau_2 = -2\dot\theta_1^2 sc` (the printed :math:`z_5` is
-  :math:`\ddot\theta_1`, wojdakowski-cases.md); ``th1 - ph1 = 7 q3``, ``th2 - ph2 = 3 q4``.
+  :math:`\ddot\theta_1`, docs/slew.md); ``th1 - ph1 = 7 q3``, ``th2 - ph2 = 3 q4``.
 """
 
 from __future__ import annotations
