@@ -14,9 +14,14 @@ Run: ``.venv/bin/python bench/bench_slew.py [--quick] [--no-peer]``.
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
-import numpy as np
+# as the CLI does: threaded BLAS on small matrices is much slower on a loaded machine
+# (set before numpy loads OpenBLAS; bench/run_all.py runs other benchmarks first)
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
 
 
 def _row(case, secs, tf, err, base_name, base, conv=float("nan"), status=""):
@@ -95,6 +100,7 @@ def main(argv=None):
                                                                  0.63, 0.73, 0.37, 0.65]).sum()
     _row("two-mass |x1-x2| <= 0.3", secs, sol.t_final, err, "junction equations", ref_l,
          sol.bench_conv, sol.status)
+    _badly_scaled(args)
     if not args.no_peer:
         for name, A, B, x0, xf, th in (
                 ("double integrator", np.array([[0., 1], [0, 0]]), np.array([[0.], [1]]),
@@ -115,6 +121,41 @@ def main(argv=None):
         base = (TABLE1.get(name) or TABLE2.get(name) or TABLE2["P11"]).t_final
         label = "thesis" if name != "P8" else "thesis (P11, same problem)"
         _row(name, secs, sol.t_final, err, label, base, sol.bench_conv, sol.status)
+
+
+def _chain3(*, m=1.0, k=1.0, d=1.0, guess=None):
+    """Three-mass chain, force on mass 1, |u| <= 1, rest-to-rest move d (repro
+    slew_badly_scaled.yaml is m = 1000, k = 1.6, d = 0.625: the unit chain x 25 in time)."""
+    from flexdyn.slew import LinearConstraint, SlewProblem, TimeSpec, mck_dynamics
+
+    K = k * np.array([[1.0, -1, 0], [-1, 2, -1], [0, -1, 1]])
+    dyn = mck_dynamics(M=m * np.eye(3), C=np.zeros((3, 3)), K=K, B=[[1], [0], [0]])
+    xf = np.array([d, d, d, 0, 0, 0])
+    return SlewProblem(dynamics=dyn, initial=(LinearConstraint("initial", np.eye(6), 0, 0),),
+                       final=(LinearConstraint("final", np.eye(6), xf, xf),),
+                       control_lower=[-1], control_upper=[1], time=TimeSpec(guess=guess))
+
+
+def _badly_scaled(args):
+    """The badly scaled chain without a guess, beside the unit chain x 25 (the reference)
+    and, unless --quick, the previous defaults (guess 10 s, no scaling) as the peer."""
+    from flexdyn.slew import Collocation, solve
+
+    unit = solve(_chain3())
+    ref = 25.0 * unit.t_final
+    runs = [("badly scaled, no guess", _chain3(m=1000, k=1.6, d=0.625), None),
+            ("badly scaled, guess 160", _chain3(m=1000, k=1.6, d=0.625, guess=160.0), None)]
+    if not args.quick:
+        runs.append(("badly scaled, old defaults", _chain3(m=1000, k=1.6, d=0.625, guess=10.0),
+                     Collocation(scale=False)))
+    for label, prob, method in runs:
+        t0 = time.perf_counter()
+        sol = solve(prob, method=method)
+        secs = time.perf_counter() - t0
+        v = sol.verification
+        _row(label, secs, sol.t_final, max(v.final_error_rel, v.path_violation_rel),
+             "25 x unit chain", ref, (sol.convergence or {}).get("change_rel", float("nan")),
+             sol.status)
 
 
 if __name__ == "__main__":

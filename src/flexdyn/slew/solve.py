@@ -64,8 +64,10 @@ class Collocation:
     tol : float
         IPOPT tolerance.
     max_iter : int
-        IPOPT iteration limit (first solve); ``refine_max_iter`` for refinement solves
-        (a refinement that does not converge is discarded).
+        IPOPT iteration limit (first solve); a refinement solve may take three times the
+        iterations of the most demanding solve so far, at least 60 and at most
+        ``refine_max_iter`` (one that does not converge is discarded and recorded). Budgets
+        are counts, never wall-clock time, so the answer does not depend on machine load.
     transcription : {"auto", "shooting", "collocation"}
         ``"auto"``: exact-discretization shooting (:mod:`flexdyn.slew.shooting`) for
         linear dynamics, Radau collocation otherwise.
@@ -277,8 +279,15 @@ class _Run:
         self.kw = dict(tol=method.tol, max_iter=method.max_iter, verbose=method.verbose)
         if method.scale:
             self.kw["scaling"] = problem_scaling(problem, self.t_guess)
-        self.refine_kw = dict(self.kw, max_iter=method.refine_max_iter)
         self.history = []
+
+    @property
+    def refine_kw(self) -> dict:
+        """Solver options of a refinement solve: the iteration budget grows with the
+        hardest solve so far (3x its iterations, 60 to ``refine_max_iter``)."""
+        done = [h["iterations"] for h in self.history if h.get("iterations", -1) >= 0]
+        budget = min(self.method.refine_max_iter, max(60, 3 * max(done, default=20)))
+        return dict(self.kw, max_iter=budget)
 
     def solve(self) -> SlewSolution:
         problem, method = self.problem, self.method
@@ -339,7 +348,7 @@ class _Run:
                 history=self.history, record=_history, rounds=method.max_rounds,
                 intervals=nref, kw=self.refine_kw)
         return _collocation_structure(self.problem, raw, method, self.nlp, self.history,
-                                      self.kw, nref)
+                                      self.refine_kw, nref)
 
     def refine_for_verification(self, raw):
         """Mesh refinement for path violations between nodes / final-condition error.
@@ -446,8 +455,7 @@ def _collocation_structure(problem, raw, method, transcribe_and_solve, history, 
         signature = sig
         try:
             raw_new = transcribe_and_solve(problem, mesh=new_mesh, degree=method.refine_degree,
-                                           guess=_guess_from(raw),
-                                           **dict(kw, max_iter=method.refine_max_iter))
+                                           guess=_guess_from(raw), **kw)
         except (ConvergenceError, InfeasibleError) as exc:
             history.append(_discarded(f"switch-time refinement {rnd + 1}", new_mesh, exc))
             break
