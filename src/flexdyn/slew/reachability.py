@@ -261,8 +261,10 @@ def _gramian_and_drift(A, Bt, d, T):
     return 0.5 * (W + W.T), eAT, drift
 
 
-def _energy(W, r) -> float:
-    """:math:`r^T W^{-1} r` on the range of ``W`` (``inf`` if ``r`` leaves it)."""
+def _energy(W, r, *, with_condition: bool = False):
+    """:math:`r^T W^{-1} r` on the range of ``W`` (``inf`` if ``r`` leaves it); with
+    ``with_condition`` also the condition number of the diagonally scaled ``W`` on the
+    directions used."""
     D = np.sqrt(np.maximum(np.diag(W), 0.0))
     D = np.where(D > 0, D, 1.0)
     Ws = W / np.outer(D, D)
@@ -271,8 +273,12 @@ def _energy(W, r) -> float:
     big = lam > 1e-13 * max(float(np.max(lam)), 1e-300)
     coef = V.T @ rs
     if np.linalg.norm(coef[~big]) > 1e-8 * max(np.linalg.norm(rs), 1e-300):
-        return np.inf
-    return float(np.sum(coef[big] ** 2 / lam[big]))
+        E = np.inf
+    else:
+        E = float(np.sum(coef[big] ** 2 / lam[big]))
+    if with_condition:
+        return E, float(np.max(lam) / np.min(lam[big]))
+    return E
 
 
 def _crossing(model) -> float | None:
@@ -319,10 +325,19 @@ def time_lower_bound(problem) -> float | None:
     model = _linear_model(problem)
     if model is None or not model[6]:
         return None
-    A, _, d, x0, _, _, _ = model
+    A, Bt, d, x0, xf, m, _ = model
     if np.max(np.abs(d)) > 1e-12 * max(np.linalg.norm(A, 2) * np.max(np.abs(x0)), 1e-300):
         return None
-    return _crossing(model)
+    T = _crossing(model)
+    if T is None:
+        return None
+    # claim it only where the numbers hold: just below the crossing the energy must be
+    # finite, above m T, and computed from a well-conditioned Gramian
+    W, _, _ = _gramian_and_drift(A, Bt, d, T)
+    E, cond = _energy(W, xf - x0, with_condition=True)
+    if not (np.isfinite(E) and E >= m * T * (1 - 1e-6) and cond < 1e10):
+        return None
+    return T
 
 
 def time_estimate(problem) -> float | None:

@@ -3,14 +3,20 @@
 :class:`Collocation` holds the method's settings; :func:`solve` runs
 
 1. feasibility pre-checks (contradictory bounds, endpoint states outside path
-   constraints) that raise :class:`~flexdyn.errors.InfeasibleError` naming the
-   constraint;
-2. a solve on a uniform mesh (``intervals`` x Radau degree ``degree``);
+   constraints, targets outside the reachable subspace, a final-time bound below the
+   minimum-energy bound of :mod:`flexdyn.slew.reachability`) that raise
+   :class:`~flexdyn.errors.InfeasibleError` naming the constraint;
+2. a solve on a uniform mesh (``intervals`` x Radau degree ``degree``) spanning the
+   final-time guess (given, or derived from the problem), with the NLP scaled by the
+   problem's magnitudes;
 3. switch-time refinement (:mod:`flexdyn.slew.refine`) repeated until the control
    structure is stable, warm-started from the previous solve;
 4. mesh refinement where the propagated trajectory violates a path constraint
    between the nodes or the final-condition error exceeds ``verify_tol``;
 5. verification (:func:`flexdyn.slew.verify.verify`), always attached.
+
+A failed solve with a finite ``time.upper`` is re-solved without it: if the minimum
+time is above the bound, the error names the bound. Every budget is a count.
 """
 
 from __future__ import annotations
@@ -230,7 +236,9 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
     Raises
     ------
     InfeasibleError
-        Contradictory constraints or no feasible trajectory (names the constraint).
+        Contradictory constraints or no feasible trajectory (names the constraint or
+        the time bound); status ``"uncontrollable"`` for a target the controls cannot
+        reach (names the coordinates).
     ConvergenceError
         IPOPT failed for another reason.
     """
