@@ -273,14 +273,17 @@ def _warnings(text: str) -> tuple:
 def run_ipopt(name: str, *, w, J, stack: ConstraintStack, x0, lbx, ubx, opts,
               scaling: Scaling, n_points: int, N: int, n_phases: int) -> NlpOutcome:
     """Build and solve the NLP; CasADi's warnings (e.g. "NLP is overconstrained") are
-    captured from stderr into :attr:`NlpOutcome.warnings`, never printed."""
+    captured from stderr (and, unless IPOPT is verbose, stdout, where ``--json`` goes)
+    into :attr:`NlpOutcome.warnings`, never printed."""
     import casadi as ca
 
     ws = scaling.variables(n_points, N, n_phases)
     sg = stack.scale
     sJ = scaling.t
-    buf = io.StringIO()
-    with contextlib.redirect_stderr(buf):
+    buf, out = io.StringIO(), io.StringIO()
+    quiet = opts.get("ipopt.print_level", 0) == 0  # verbose: IPOPT's log stays on stdout
+    with contextlib.redirect_stderr(buf), \
+            (contextlib.redirect_stdout(out) if quiet else contextlib.nullcontext()):
         solver = ca.nlpsol(name, "ipopt", {"x": w, "f": J, "g": stack.expression()}, opts)
         t_start = _time.perf_counter()
         res = solver(x0=x0 / ws, lbx=lbx / ws, ubx=ubx / ws, lbg=stack.lower / sg,
@@ -294,7 +297,7 @@ def run_ipopt(name: str, *, w, J, stack: ConstraintStack, x0, lbx, ubx, opts,
         status=status,
         success=bool(stats.get("success", False)) or status == "Solved_To_Acceptable_Level",
         iterations=int(stats.get("iter_count", -1)), solve_time=elapsed,
-        warnings=_warnings(buf.getvalue()))
+        warnings=_warnings(buf.getvalue() + out.getvalue()))
 
 
 def raise_failure(problem, status, iterations, gval, lb, ub, blocks):
