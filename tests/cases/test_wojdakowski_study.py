@@ -63,18 +63,14 @@ def test_slew_study_cli_unknown_case_is_one_line(tmp_path, capsys):
 def test_slew_study_thesis_end_to_end(tmp_path, capsys):
     # `flexdyn slew-study thesis --out DIR`: every Table 1/2 case solved and verified
     # (1e-6 relative, independent propagation), thesis values beside ours, figures
-    import time
-
     from flexdyn.cli import main
     from flexdyn.cases.wojdakowski_study import TABLE1_CASES, TABLE2_CASES
 
     out = tmp_path / "thesis"
-    t0 = time.perf_counter()
+    # (how long it takes is measured in bench/bench_slew.py, never asserted in a test)
     assert main(["slew-study", "thesis", "--out", str(out)]) == 0
-    elapsed = time.perf_counter() - t0
     err = capsys.readouterr().err
     assert "CasADi" not in err and len(err.splitlines()) == len(TABLE1_CASES + TABLE2_CASES) + 2
-    assert elapsed < 300  # ~70 s here on 2 cores
     data = json.loads((out / "results.json").read_text())
     rows = {r["case"]: r for r in data["rows"]}
     assert set(rows) == set(TABLE1_CASES + TABLE2_CASES) and "P8" in rows

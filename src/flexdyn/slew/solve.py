@@ -70,7 +70,7 @@ class Collocation:
     tol : float
         IPOPT tolerance.
     max_iter : int
-        IPOPT iteration limit (first solve); a refinement solve may take three times the
+        IPOPT iteration limit (first solve); a refinement solve may take twice the
         iterations of the most demanding solve so far, at least 60 and at most
         ``refine_max_iter`` (one that does not converge is discarded and recorded). Budgets
         are counts, never wall-clock time, so the answer does not depend on machine load.
@@ -292,9 +292,9 @@ class _Run:
     @property
     def refine_kw(self) -> dict:
         """Solver options of a refinement solve: the iteration budget grows with the
-        hardest solve so far (3x its iterations, 60 to ``refine_max_iter``)."""
+        hardest solve so far (2x its iterations, 60 to ``refine_max_iter``)."""
         done = [h["iterations"] for h in self.history if h.get("iterations", -1) >= 0]
-        budget = min(self.method.refine_max_iter, max(60, 3 * max(done, default=20)))
+        budget = min(self.method.refine_max_iter, max(60, 2 * max(done, default=20)))
         return dict(self.kw, max_iter=budget)
 
     def solve(self) -> SlewSolution:
