@@ -233,3 +233,52 @@ def test_omega_max_keeps_every_mode_below():
     mm = modal_model(chain, inputs=["right:V"], outputs=["right:w"], omega_max=0.5 * (f[5] + f[6]))
     assert_allclose(np.abs(mm.eigenvalues), f[:6], rtol=1e-14)
     assert mm.next_root >= f[5]
+
+
+def test_joint_input_is_the_motor_torque_with_the_loop_opened():
+    """Rigid shaft: a hub inertia J_p behind a gear n with motor inertia J_m (closed form
+    n / ((J_p + n^2 J_m) s^2)); with a beam: n times the couple input of the chain whose
+    joint has no controller (the PD of the model file is removed, a rigid-body mode appears)."""
+    Jp, Jm, n = 2.0, 0.01, 5.0
+    joint = {"type": "joint", "to": "ground", "motor_inertia": Jm, "gear_ratio": n,
+             "controller": {"kp": 100.0, "kd": 3.0}}
+    hub = chain_from_dict({"boundary": {"left": "pinned", "right": "free"},
+                           "elements": [joint, {"type": "mass", "mass": 0.0, "inertia": Jp}]})
+    mm = modal_model(hub, inputs=["joint"], outputs=["joint", "2:psi"], modes=2)
+    s = np.array([0.7j, 3.0 + 2.0j])
+    want = n / ((Jp + n * n * Jm) * s ** 2)
+    assert_allclose(mm.response(s=s)[:, :, 0], np.column_stack([want, want]), rtol=1e-12)
+    beam = {"type": "beam", "length": 0.8, "EI": 3.0, "mass_per_length": 1.2}
+    arm = chain_from_dict({"boundary": {"left": "pinned", "right": "free"},
+                           "elements": [joint, beam]})
+    opened = chain_from_dict({"boundary": {"left": "pinned", "right": "free"},
+                              "elements": [dict(joint, controller={"kp": 0.0}), beam]})
+    mm = modal_model(arm, inputs=["joint:0"], outputs=["right:w", "joint"], modes=3)
+    assert mm.rigid_body_modes == 1
+    # the same arm with its PD in the loop (a couple at the joint's station): no rigid mode
+    assert modal_model(arm, inputs=["1:M"], outputs=["right:w"], modes=3,
+                       region=(-40.0, 1.0, -1.0, 60.0)).rigid_body_modes == 0
+    w = np.linspace(0.3, 0.5 * mm.truncation, 40)
+    for i, out in enumerate(["right:w", "1:psi"]):
+        ex = n * frequency_response(opened, input="1:M", output=out, omega=w).response
+        assert np.max(np.abs(mm.response(w)[:, i, 0] - ex)) <= 1e-5 * np.max(np.abs(ex))
+
+
+def test_elbow_joint_ports_are_equal_and_opposite_couples():
+    from flexdyn.analysis.ports import input_port, output_port, transfer
+
+    beam = {"type": "beam", "length": 0.5, "EI": 2.0, "mass_per_length": 1.0}
+    chain = chain_from_dict({"boundary": {"left": "clamped", "right": "free"}, "elements": [
+        beam, {"type": "joint", "to": "link", "gear_ratio": 2.0, "controller": {"kp": 50.0}},
+        beam]})
+    p = input_port(chain, "joint")
+    assert p.terms == (("2:M", 1.0), ("1:M", -1.0)) and p.joint == 1
+    q = output_port(chain, "joint:1")
+    assert q.terms == (("2:psi", 1.0), ("1:psi", -1.0))
+    s = np.array([2.0j, 7.0j])
+    H = transfer(chain, input=p, outputs=[output_port(chain, "right:w")], s=s)[:, 0]
+    ref = 2.0 * (frequency_response(chain, input="2:M", output="right:w", s=s).response
+                 - frequency_response(chain, input="1:M", output="right:w", s=s).response)
+    assert_allclose(H, ref, rtol=1e-14)
+    with pytest.raises(InputError, match=r"elements\[0\] is not a joint"):
+        input_port(chain, "joint:0")

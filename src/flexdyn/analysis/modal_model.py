@@ -498,7 +498,11 @@ def _undamped_roots(chain, modes, omega_max):
         vals, mult = _group(1j * f.omega, f.multiplicity, f.lower, f.upper)
         nxt = float(f.bound)
     else:
-        f = natural_frequencies(chain, count=modes + 1)
+        try:
+            f = natural_frequencies(chain, count=modes + 1)
+        except NumericalError:
+            # a chain with fewer modes than requested (point elements only): all of them
+            f = _all_frequencies(chain, modes + 1)
         vals, mult = _group(1j * f.omega, f.multiplicity, f.lower, f.upper)
         # keep whole roots until `modes` modes are kept
         kept, total = 0, 0
@@ -510,6 +514,18 @@ def _undamped_roots(chain, modes, omega_max):
     avoid = np.array([1j * nxt, -1j * nxt]) if np.isfinite(nxt) else np.zeros(0, complex)
     return _Roots(values=vals, multiplicity=mult, rigid=int(f.rigid_body_modes), avoid=avoid,
                   next_root=nxt, boundary=None, source=f.certificate)
+
+
+def _all_frequencies(chain, count):
+    from flexdyn.analysis.frequencies import natural_frequencies
+
+    w = 10.0 * chain.frequency_scale()
+    for _ in range(8):
+        f = natural_frequencies(chain, omega_max=w)
+        if f.omega.size >= count:
+            break
+        w *= 100.0
+    return f
 
 
 def _damped_roots(chain, modes, region, omega_max=None):
@@ -568,11 +584,12 @@ def _radius(v, roots: _Roots):
 
 
 def _sampler(chain, inputs, outputs):
+    from flexdyn.analysis.ports import transfer
+
     def H(z):
         out = np.empty((z.size, len(outputs), len(inputs)), complex)
         for j, inp in enumerate(inputs):
-            for i, o in enumerate(outputs):
-                out[:, i, j] = frequency_response(chain, input=inp, output=o, s=z).response
+            out[:, :, j] = transfer(chain, input=inp, outputs=outputs, s=z)
         if not np.all(np.isfinite(out)):
             raise NumericalError("the frequency response is not finite on a residue circle",
                                  status="singular-response")
@@ -588,9 +605,12 @@ def modal_model(chain, *, inputs, outputs, modes=None, omega_max=None, region=No
     ----------
     chain : Chain
     inputs : sequence of str
-        ``"STATION:V"`` (force) or ``"STATION:M"`` (couple) (frames: their forces).
+        ``"STATION:V"`` (force) or ``"STATION:M"`` (couple) (frames: their forces), or
+        ``"joint[:K]"``: a joint's motor torque with its controller removed
+        (:mod:`flexdyn.analysis.ports`; the model is then that of the opened chain).
     outputs : sequence of str
-        ``"STATION:w|psi|M|V"`` (frames: their dofs and forces).
+        ``"STATION:w|psi|M|V"`` (frames: their dofs and forces), or ``"joint[:K]"``
+        (the joint angle).
     modes : int, optional
         Number of lowest flexible modes (by ``|s|``, counted with multiplicity) to keep;
         a multiple root is kept whole. Rigid-body modes are always kept.
@@ -618,10 +638,11 @@ def modal_model(chain, *, inputs, outputs, modes=None, omega_max=None, region=No
     if omega_max is not None and not (np.isfinite(omega_max) and omega_max > 0):
         raise InputError(f"omega_max must be a positive number (got {omega_max!r})",
                          item="modal_model")
-    for inp in inputs:                      # one-line errors for bad station specs first
-        frequency_response(chain, input=inp, output=outputs[0], s=np.array([1j]))
-    for out in outputs:
-        frequency_response(chain, input=inputs[0], output=out, s=np.array([1j]))
+    from flexdyn.analysis.ports import input_port, open_chain, output_port
+
+    in_ports = [input_port(chain, t, what="--input") for t in inputs]
+    out_ports = [output_port(chain, t, what="--output") for t in outputs]
+    chain = open_chain(chain, in_ports)
     undamped = not chain.damped
     if undamped:
         if region is not None:
@@ -632,7 +653,7 @@ def modal_model(chain, *, inputs, outputs, modes=None, omega_max=None, region=No
         roots = _damped_roots(chain, modes, region, omega_max)
     if roots.values.size == 0 and roots.rigid == 0:
         raise NumericalError("no modes found", status="no-modes")
-    H = _sampler(chain, inputs, outputs)
+    H = _sampler(chain, in_ports, out_ports)
     th = np.exp(2j * np.pi * (np.arange(_CIRCLE) + 0.5) / _CIRCLE)
     res = np.empty((roots.values.size, len(outputs), len(inputs)), complex)
     for k, v in enumerate(roots.values):
