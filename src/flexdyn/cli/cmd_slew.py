@@ -45,6 +45,8 @@ def _slew(args) -> int:
         if v.hamiltonian_spread_rel is not None:
             print(f"  Hamiltonian {v.hamiltonian_mean:.6g} (spread {v.hamiltonian_spread_rel:.1e}),"
                   f" switching-function consistency {v.switching_consistency}")
+        if solution.arm is not None:
+            print("\n".join(solution.arm.lines()))
     sys.stdout.flush()
     return 0 if solution.status.startswith("optimal") else 3
 

@@ -4,6 +4,7 @@ Problem (:mod:`~flexdyn.slew.problem`), method (:class:`~flexdyn.slew.solve.Coll
 and solution (:class:`~flexdyn.slew.solution.SlewSolution`) are kept apart, after rockit.
 """
 
+from flexdyn.slew.chain import ArmVerification, problem_from_chain
 from flexdyn.slew.dynamics import (LinearDynamics, NonlinearDynamics, mck_dynamics,
                                    modal_dynamics, modal_model, modal_rigid_flex_dynamics,
                                    rigid_flex_dynamics)
@@ -14,6 +15,7 @@ from flexdyn.slew.solve import Collocation, solve
 from flexdyn.slew.verify import Verification, propagate, verify
 
 __all__ = [
+    "problem_from_chain", "ArmVerification",
     "LinearDynamics", "NonlinearDynamics", "mck_dynamics", "modal_dynamics", "modal_model",
     "modal_rigid_flex_dynamics", "rigid_flex_dynamics",
     "LinearConstraint", "NonlinearPathConstraint", "Objective", "SlewProblem", "TimeSpec",

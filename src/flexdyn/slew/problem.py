@@ -178,6 +178,9 @@ class SlewProblem:
         :mod:`flexdyn.slew.rates`).
     initial_control, final_control : tuple of float or None, optional
         Control values at ``t = 0`` / ``t_f`` (``None`` entries free); need rate bounds.
+    arm : ArmSlew, optional
+        The structure a modal design model came from (:mod:`flexdyn.slew.chain`): the
+        solution is then also verified on the exact arm.
     """
 
     dynamics: object
@@ -195,6 +198,7 @@ class SlewProblem:
     control_rate_upper: np.ndarray | None = None
     initial_control: tuple | None = None
     final_control: tuple | None = None
+    arm: object = None
 
     def __post_init__(self):
         m = self.dynamics.n_controls

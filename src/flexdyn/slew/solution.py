@@ -39,6 +39,7 @@ class SlewSolution:
     solve_time: float = 0.0
     convergence: dict | None = None
     original: object = None  # the rate-bounded problem solved in augmented form
+    arm: object = None       # ArmVerification: the solution on the exact arm (slew.chain)
 
     # -- basic quantities -------------------------------------------------------------
     @property
@@ -179,7 +180,8 @@ class SlewSolution:
                 "mesh": {"intervals": int(self.raw.U.shape[1]),
                          "degree": self.raw.tables.degree,
                          "phases": len(self.raw.mesh.phases)},
-                "history": self.history}
+                "history": self.history,
+                **({"arm": self.arm.to_dict()} if self.arm is not None else {})}
 
     def plot(self, *, path=None):
         """Figure of states, controls and deflections (delegates to :mod:`flexdyn.plotting.slew`)."""

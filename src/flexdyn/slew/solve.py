@@ -169,6 +169,10 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
         IPOPT failed for another reason.
     """
     method = method or Collocation()
+    if problem.arm is not None:      # a model-file arm: also verified on the exact arm
+        from flexdyn.slew.chain import solve_on_arm
+
+        return solve_on_arm(problem, method=method, warm_start=warm_start)
     check_consistency(problem)
     if problem.has_rate_bounds:
         from flexdyn.slew.rates import augment_rates

@@ -10,7 +10,8 @@ Accepted form (issue 6; every number checked finite, nothing evaluated)::
     path_constraints:
       - {on: x, row: [1, -1], lower: -0.3, upper: 0.3}
 
-``dynamics.type``: ``mck`` (``coordinates: physical | modal``), ``rigid_flex`` (the
+``dynamics.type``: ``chain`` (a flexdyn model file; :mod:`flexdyn.slew.arm_spec`),
+``mck`` (``coordinates: physical | modal``), ``rigid_flex`` (the
 slew model of thesis eq. 3.9, ``coordinates: physical | modal``), ``linear`` (``A``,
 ``B``) or ``builtin`` (``model``: ``dgm_elastic``, ``dgm_linearized``,
 ``dgm_fictitious``, ``dgm_rigid``). Endpoint entries are a list (``null`` entries
@@ -199,6 +200,10 @@ def problem_from_dict(data, *, source: str = "<dict>"):
 
     if not isinstance(data, dict):
         raise InputError("expected a mapping at the top level", source=source, item="document")
+    if isinstance(data.get("dynamics"), dict) and data["dynamics"].get("type") == "chain":
+        from flexdyn.slew.arm_spec import arm_problem_from_dict   # a model-file arm
+
+        return arm_problem_from_dict(data, source=source)
     data = _unbool_on(data)
     try:
         spec = ProblemFile.model_validate(data)
