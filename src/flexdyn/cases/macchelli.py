@@ -15,7 +15,8 @@ from flexdyn.errors import InputError
 from flexdyn.feedforward.link import RotatingLink
 from flexdyn.feedforward.reference import RestToRest
 
-__all__ = ["READINGS", "macchelli_link", "macchelli_reference", "macchelli_settings"]
+__all__ = ["READINGS", "PAPER_PD", "macchelli_link", "macchelli_reference",
+           "macchelli_settings"]
 
 #: ``reading -> (E, G)`` in Pa.
 READINGS = {"printed": (200e6, 75e6), "steel": (200e9, 75e9)}
@@ -40,12 +41,18 @@ def macchelli_reference(*, time_scale: float = 1.0) -> RestToRest:
     return RestToRest(distance=0.5, duration=1.5 * time_scale, kind="polynomial", smoothness=3)
 
 
+#: The paper's digital PD on the tip error (Section 5).
+PAPER_PD = {"kind": "tip_pd", "kp": 0.55, "kd": 0.001}
+
+
 def macchelli_settings(*, reading: str = "printed", **overrides):
     """:class:`flexdyn.feedforward.study.StudySettings` of the paper's case (0.5 m in 1.5 s,
-    Ts = 0.005 s, kp = 0.55, kd = 0.001, N_m = 4); keyword overrides replace fields."""
+    Ts = 0.005 s, N_m = 4) with two loops: the collocated hub PD (stable, default) and the
+    paper's tip PD (kp = 0.55, kd = 0.001; unstable when sampled at 5 ms on this link, the
+    finding reported by the study); keyword overrides replace fields."""
     from flexdyn.feedforward.study import StudySettings
 
     kw = dict(link=macchelli_link(reading=reading), reference=macchelli_reference(),
-              name=f"macchelli-{reading}")
+              name=f"macchelli-{reading}", loops=({"kind": "hub_pd"}, PAPER_PD))
     kw.update(overrides)
     return StudySettings(**kw)

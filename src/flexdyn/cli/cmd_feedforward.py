@@ -4,8 +4,9 @@ Writes into DIR (atomically: nothing half-written on error) ``report.txt``,
 ``metrics.csv``, ``results.json`` and the figures ``tracking.png`` (like the paper's
 Fig. 4), ``methods.png``, ``validation.png`` (Fig. 2), ``zeros.png``,
 ``convergence.png``. Prints the report, or with ``--json`` one JSON object per run
-(method, with or without the PD) with ``rms_error``, ``peak_error``, ``pre_action_s``,
-``peak_torque``.
+(``method``, ``feedback``: the loop or null) with ``rms_error``, ``peak_error``,
+``pre_action_s``, ``peak_torque``, ``stable`` and ``spectral_radius`` of its loop, and
+``usable``/``warning``.
 """
 
 from __future__ import annotations
@@ -25,10 +26,15 @@ def register(sub):
 
 
 def _metrics_csv(study) -> str:
-    rows = ["method,feedback,rms_error_m,peak_error_m,pre_action_s,peak_torque_Nm,final_error_m"]
+    rows = ["method,loop,stable,spectral_radius,rms_error_m,peak_error_m,pre_action_s,"
+            "peak_torque_Nm,final_error_m,usable"]
     for m in study.metrics:
-        rows.append(f"{m.method},{int(m.feedback)},{m.rms_error:.10g},{m.peak_error:.10g},"
-                    f"{m.pre_action_s:.6g},{m.peak_torque:.10g},{m.final_error:.10g}")
+        rows.append(f"{m.method},{m.loop or 'open'},"
+                    f"{'' if m.stable is None else int(m.stable)},"
+                    f"{'' if m.loop is None else f'{m.spectral_radius:.10g}'},"
+                    f"{m.rms_error:.10g},{m.peak_error:.10g},"
+                    f"{m.pre_action_s:.6g},{m.peak_torque:.10g},{m.final_error:.10g},"
+                    f"{int(m.usable)}")
     return "\n".join(rows) + "\n"
 
 

@@ -22,6 +22,6 @@ Modules (one concept each):
 """
 
 from flexdyn.feedforward.link import RotatingLink
-from flexdyn.feedforward.timoshenko_modal import ModalModel, modal_model
+from flexdyn.feedforward.timoshenko_modal import LinkModes, link_modes
 
-__all__ = ["RotatingLink", "ModalModel", "modal_model"]
+__all__ = ["RotatingLink", "LinkModes", "link_modes"]

@@ -1,8 +1,19 @@
 """Configuration files of ``flexdyn feedforward`` (pydantic v2, strict, no unknown fields).
 
+The plant is the paper's uniform link (``link:``) or any model-file arm::
+
+    arm: {model: arm.yaml, input: "0:M", output: "right:w"}   # optional hub: "0:psi"
+
+(``model`` relative to the configuration file; ``input`` a station couple or
+``joint[:K]``; modes from ``design.n_modes``). ``feedback`` is one loop or a list of
+loops ``{kind: hub_pd | tip_pd | lqr, kp, kd}`` (default: one ``hub_pd`` with gains from
+a rigid-body design; ``{kp, kd}`` without a kind is the paper's tip PD);
+``plant: {model: fe | exact, n_elements, damping_ratio, exact_factor}``.
+
 Bad input becomes one :class:`flexdyn.errors.InputError` line naming the file, the
 item and the field, e.g. ``link.yaml: design: field 'epsilon': must be a number or
-'auto' (got 'big')``. Example: ``examples/macchelli_link.yaml``.
+'auto' (got 'big')``. Examples: ``examples/macchelli_link.yaml``,
+``examples/book_arm_slew.yaml``.
 """
 
 from __future__ import annotations
@@ -46,9 +57,16 @@ class ReferenceSpec(_Strict):
     duration: Pos
 
 
+class ArmSpec(_Strict):
+    model: str
+    input: str
+    output: str
+    hub: str | None = None
+
+
 class DesignSpec(_Strict):
     n_modes: Annotated[int, Field(ge=1, le=64)] = 4
-    form: Literal["paper", "modal", "static"] = "paper"
+    form: Literal["paper", "modal", "static"] | None = None
     sampling_time: Pos = 0.005
     discretization: Literal["matched", "zoh"] = "matched"
     infinite_zeros: Literal["minus_one", "all", "none"] = "minus_one"
@@ -59,13 +77,16 @@ class DesignSpec(_Strict):
 
 
 class PlantSpec(_Strict):
+    model: Literal["fe", "exact"] | None = None
     n_elements: Annotated[int, Field(ge=2, le=2000)] = 100
     damping_ratio: Annotated[float, Field(ge=0, lt=1, allow_inf_nan=False, strict=True)] = 0.0
+    exact_factor: Annotated[float, Field(ge=2, le=200, allow_inf_nan=False, strict=True)] = 20.0
 
 
 class FeedbackSpec(_Strict):
-    kp: NonNeg = 0.55
-    kd: NonNeg = 0.001
+    kind: Literal["hub_pd", "tip_pd", "lqr"] | None = None
+    kp: NonNeg | None = None
+    kd: NonNeg | None = None
 
 
 class SimulationSpec(_Strict):
@@ -75,11 +96,13 @@ class SimulationSpec(_Strict):
 class FeedforwardConfig(_Strict):
     name: str = "feedforward"
     description: str | None = None
-    link: LinkSpec
+    link: LinkSpec | None = None
+    arm: ArmSpec | None = None
     reference: ReferenceSpec
     design: DesignSpec = DesignSpec()
     plant: PlantSpec = PlantSpec()
-    feedback: FeedbackSpec = FeedbackSpec()
+    feedback: Union[FeedbackSpec, list[FeedbackSpec]] = Field(
+        default_factory=lambda: [FeedbackSpec(kind="hub_pd")])
     methods: Annotated[list[Method], Field(min_length=1)] = Field(
         default_factory=lambda: ["steering", "stable_inversion", "dcp", "zpetc", "feedback"])
     simulation: SimulationSpec = SimulationSpec()
@@ -87,8 +110,9 @@ class FeedforwardConfig(_Strict):
         default_factory=lambda: [1, 2, 4, 8, 16, 32])
 
 
-_SECTIONS = {"link": LinkSpec, "reference": ReferenceSpec, "design": DesignSpec,
-             "plant": PlantSpec, "feedback": FeedbackSpec, "simulation": SimulationSpec}
+_SECTIONS = {"link": LinkSpec, "arm": ArmSpec, "reference": ReferenceSpec,
+             "design": DesignSpec, "plant": PlantSpec, "feedback": FeedbackSpec,
+             "simulation": SimulationSpec}
 
 
 def _message(err) -> str:
@@ -120,7 +144,7 @@ def _to_input_error(exc: ValidationError, source: str) -> InputError:
     errors = exc.errors()
     extra = [e for e in errors if e["type"] == "extra_forbidden"]
     err = extra[0] if extra else errors[0]
-    loc = [p for p in err["loc"]]
+    loc = [p for p in err["loc"] if p not in ("FeedbackSpec", "list[FeedbackSpec]")]
     # a number-or-'auto' union reports two branches: say what is accepted
     if loc and loc[-1] in ("literal['auto']", "float"):
         loc = loc[:-1]
@@ -145,7 +169,7 @@ def load_config(path: str | Path) -> FeedforwardConfig:
     source = str(path)
     data = load_yaml(path)
     if not isinstance(data, dict):
-        raise InputError(f"must be a mapping with link, reference, ... (got "
+        raise InputError(f"must be a mapping with link or arm, reference, ... (got "
                          f"{type(data).__name__})", source=source)
     try:
         cfg = FeedforwardConfig.model_validate(data)
@@ -153,7 +177,39 @@ def load_config(path: str | Path) -> FeedforwardConfig:
         raise _to_input_error(exc, source) from None
     if len(set(cfg.methods)) != len(cfg.methods):
         raise InputError("lists a method twice", source=source, item="methods")
+    if (cfg.link is None) == (cfg.arm is None):
+        raise InputError("give exactly one of link (the paper's uniform link) and arm "
+                         "(a model file)", source=source, item="link")
     return cfg
+
+
+def _loops(cfg):
+    specs = cfg.feedback if isinstance(cfg.feedback, list) else [cfg.feedback]
+    out = []
+    for f in specs:
+        kind = f.kind or ("tip_pd" if f.kp is not None or f.kd is not None else "hub_pd")
+        d = {"kind": kind}
+        if (f.kp is None) != (f.kd is None):
+            raise InputError("give both kp and kd, or neither (rigid-body design)",
+                             item="feedback", field="kp" if f.kp is None else "kd")
+        if f.kp is not None:
+            d.update(kp=f.kp, kd=f.kd)
+        out.append(d)
+    return tuple(out)
+
+
+def _arm(cfg, source):
+    from flexdyn.feedforward.models import ArmPlant
+    from flexdyn.model.files import load_model
+
+    a = cfg.arm
+    base = Path(source).parent if source else Path(".")
+    path = Path(a.model) if Path(a.model).is_absolute() else base / a.model
+    if not path.is_file():
+        raise InputError(f"model file {a.model!r} not found (relative to this file)",
+                         item="arm", field="model")
+    chain = load_model(path)
+    return ArmPlant(chain=chain, input=a.input, output=a.output, hub=a.hub, name=chain.name)
 
 
 def settings_from_config(cfg: FeedforwardConfig, *, source: str | None = None):
@@ -164,20 +220,27 @@ def settings_from_config(cfg: FeedforwardConfig, *, source: str | None = None):
 
     try:
         ln = cfg.link
-        link = RotatingLink.from_section(length=ln.length, E=ln.E, G=ln.G, density=ln.density,
-                                         width=ln.width, height=ln.height,
-                                         shear_coefficient=ln.shear_coefficient, name=cfg.name)
+        link = arm = None
+        if ln is not None:
+            link = RotatingLink.from_section(length=ln.length, E=ln.E, G=ln.G,
+                                             density=ln.density, width=ln.width,
+                                             height=ln.height,
+                                             shear_coefficient=ln.shear_coefficient,
+                                             name=cfg.name)
+        else:
+            arm = _arm(cfg, source)
         r = cfg.reference
         ref = RestToRest(distance=r.distance, duration=r.duration, kind=r.kind,
                          smoothness=r.smoothness)
         d = cfg.design
-        return StudySettings(link=link, reference=ref, n_modes=d.n_modes, form=d.form,
+        return StudySettings(link=link, arm=arm, reference=ref, n_modes=d.n_modes, form=d.form,
                              sampling_time=d.sampling_time, discretization=d.discretization,
                              infinite_zeros=d.infinite_zeros, epsilon=d.epsilon,
                              accuracy=d.accuracy, k_pre=d.k_pre, circle_tol=d.circle_tol,
-                             n_elements=cfg.plant.n_elements,
-                             damping_ratio=cfg.plant.damping_ratio, kp=cfg.feedback.kp,
-                             kd=cfg.feedback.kd, methods=tuple(cfg.methods),
+                             plant=cfg.plant.model, n_elements=cfg.plant.n_elements,
+                             damping_ratio=cfg.plant.damping_ratio,
+                             exact_factor=cfg.plant.exact_factor, loops=_loops(cfg),
+                             methods=tuple(cfg.methods),
                              settle=cfg.simulation.settle,
                              convergence_modes=tuple(cfg.convergence_modes), name=cfg.name)
     except InputError as exc:

@@ -21,9 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from flexdyn.feedforward.link import RotatingLink
-from flexdyn.feedforward.timoshenko_modal import modal_model, paper_offset, static_flexibility
+from flexdyn.feedforward.timoshenko_modal import link_modes, paper_offset, static_flexibility
 
-__all__ = ["ConvergenceTable", "frf_convergence", "COLUMNS"]
+__all__ = ["ConvergenceTable", "frf_convergence", "arm_convergence", "COLUMNS"]
 
 COLUMNS = ("modal", "static", "paper", "paper_minus_offset")
 
@@ -47,14 +47,16 @@ class ConvergenceTable:
     errors: dict
     omega: np.ndarray
     offset: float
+    scale_name: str = "|G_flex(0)|"
 
     def table(self) -> str:
-        lines = [f"G~ vs transfer-matrix FRF, max |error| / |G_flex(0)| over "
-                 f"{self.omega.min():.4g}..{self.omega.max():.4g} rad/s "
-                 f"(offset G0 L/|G_flex(0)| = {self.offset:.2e})",
-                 f"{'N_m':>4} " + " ".join(f"{c:>19}" for c in COLUMNS)]
+        cols = list(self.errors)
+        lines = [f"G~ vs transfer-matrix FRF, max |error| / {self.scale_name} over "
+                 f"{self.omega.min():.4g}..{self.omega.max():.4g} rad/s"
+                 + (f" (offset G0 L/|G_flex(0)| = {self.offset:.2e})" if self.offset else ""),
+                 f"{'N_m':>4} " + " ".join(f"{c:>19}" for c in cols)]
         for i, n in enumerate(self.n_modes):
-            lines.append(f"{n:4d} " + " ".join(f"{self.errors[c][i]:19.3e}" for c in COLUMNS))
+            lines.append(f"{n:4d} " + " ".join(f"{self.errors[c][i]:19.3e}" for c in cols))
         return "\n".join(lines)
 
     def to_dict(self) -> dict:
@@ -75,7 +77,7 @@ def frf_convergence(*, link: RotatingLink, n_modes=(1, 2, 4, 8, 16, 32, 64),
     from flexdyn.analysis.frf import frequency_response
 
     n_modes = np.array(sorted(set(int(n) for n in n_modes)))
-    model = modal_model(link=link, n_modes=int(max(n_modes.max(), 5)))
+    model = link_modes(link=link, n_modes=int(max(n_modes.max(), 5)))
     w = model.omega
     if omega_max is None:
         omega_max = 0.5 * (w[3] + w[4])
@@ -96,3 +98,39 @@ def frf_convergence(*, link: RotatingLink, n_modes=(1, 2, 4, 8, 16, 32, 64),
             if form == "paper":
                 errors["paper_minus_offset"][i] = np.max(np.abs(err - off)) / scale
     return ConvergenceTable(n_modes=n_modes, errors=errors, omega=grid, offset=off / scale)
+
+
+def arm_convergence(*, arm, n_modes=(1, 2, 4, 8, 16), points: int = 400) -> ConvergenceTable:
+    """The certified modal model of a model-file arm against its exact FRF as ``N_m`` grows.
+
+    Columns ``modal`` (no static correction) and ``static``; band ``0.05 omega_1`` to
+    midway between ``omega_4`` and ``omega_5`` (``+/- 1 %`` around each frequency left
+    out); errors relative to the largest ``|H|`` on the band.
+    """
+    from flexdyn.analysis.modal_model import modal_model
+    from flexdyn.analysis.ports import input_port, open_chain, output_port, transfer
+    from flexdyn.feedforward.models import _design_chain
+
+    n_modes = np.array(sorted(set(int(n) for n in n_modes)))
+    base, _ = _design_chain(arm.chain, arm.input)
+    big = modal_model(base, inputs=[arm.input], outputs=[arm.output],
+                      modes=int(max(n_modes.max(), 5)))
+    w = np.abs(big.eigenvalues)
+    top = 0.5 * (w[3] + w[4]) if w.size >= 5 else 0.9 * w[-1]
+    grid = np.linspace(0.05 * w[0], top, points)
+    keep = np.ones(grid.size, bool)
+    for wn in w:
+        keep &= np.abs(grid - wn) > 0.01 * wn
+    grid = grid[keep]
+    ip = input_port(arm.chain, arm.input)
+    exact = transfer(open_chain(arm.chain, [ip]), input=ip,
+                     outputs=[output_port(arm.chain, arm.output)], s=1j * grid)[:, 0]
+    scale = float(np.max(np.abs(exact)))
+    errors = {"modal": np.zeros(n_modes.size), "static": np.zeros(n_modes.size)}
+    for i, n in enumerate(n_modes):
+        for col, sc in (("modal", False), ("static", True)):
+            mm = modal_model(base, inputs=[arm.input], outputs=[arm.output], modes=int(n),
+                             static_correction=sc)
+            errors[col][i] = np.max(np.abs(mm.response(grid)[:, 0, 0] - exact)) / scale
+    return ConvergenceTable(n_modes=n_modes, errors=errors, omega=grid, offset=0.0,
+                            scale_name="max |G|")

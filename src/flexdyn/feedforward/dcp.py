@@ -31,13 +31,13 @@ from scipy.signal import lfilter
 
 from flexdyn.errors import InfeasibleError, InputError
 from flexdyn.feedforward.reference import RestToRest
-from flexdyn.feedforward.statespace import StateSpace
+from flexdyn.feedforward import statespace as SS
 from flexdyn.feedforward.zeros import invariant_zeros
 
 __all__ = ["stable_inversion_continuous", "inverse_partial_fractions", "choose_epsilon_continuous"]
 
 
-def inverse_partial_fractions(*, ss: StateSpace, zeros=None, axis_tol: float = 1e-9):
+def inverse_partial_fractions(*, ss, zeros=None, axis_tol: float = 1e-9):
     """``(q, z, rho)``: polynomial part (ascending) and poles/residues of ``1/G(s)``.
 
     Raises
@@ -59,8 +59,8 @@ def inverse_partial_fractions(*, ss: StateSpace, zeros=None, axis_tol: float = 1
         if np.min(gaps) <= 1e-8 * (1.0 + np.max(np.abs(z))):
             raise InfeasibleError("repeated zeros: the partial fractions need simple zeros",
                                   status="repeated-zero")
-    r = ss.order - z.size
-    g = np.concatenate([[ss.feedthrough], ss.markov(2 * r + 2)])
+    r = SS.order(ss) - z.size
+    g = np.concatenate([[SS.feedthrough(ss)], SS.markov(ss, 2 * r + 2)])
     if g[r] == 0.0:
         raise InfeasibleError("leading Markov parameter vanishes", status="degenerate")
     # 1/G = s^r / (g_r (1 + sum_{k>=1} (g_{r+k}/g_r) s^-k)) = s^r sum_k e_k s^-k
@@ -69,12 +69,13 @@ def inverse_partial_fractions(*, ss: StateSpace, zeros=None, axis_tol: float = 1
     for k in range(1, r + 1):
         e[k] = -sum(g[r + j] * e[k - j] for j in range(1, k + 1)) / g[r]
     q = e[::-1]                       # ascending: q_i multiplies s^i, q_r = e_0
-    n = ss.order
+    n = SS.order(ss)
+    A, B, C = (np.asarray(m, dtype=float) for m in (ss.A, ss.B, ss.C))
     rho = np.empty(z.size, dtype=complex)
     for j, zj in enumerate(z):
-        Minv_B = np.linalg.solve(zj * np.eye(n) - ss.A, ss.B[:, 0].astype(complex))
-        Minv2_B = np.linalg.solve(zj * np.eye(n) - ss.A, Minv_B)
-        rho[j] = 1.0 / (-(ss.C[0] @ Minv2_B))
+        Minv_B = np.linalg.solve(zj * np.eye(n) - A, B[:, 0].astype(complex))
+        Minv2_B = np.linalg.solve(zj * np.eye(n) - A, Minv_B)
+        rho[j] = 1.0 / (-(C[0] @ Minv2_B))
     return q, z, rho
 
 
@@ -83,14 +84,14 @@ def _gauss(n=8):
     return 0.5 * (x + 1.0), 0.5 * w
 
 
-def stable_inversion_continuous(*, ss: StateSpace, reference: RestToRest, dt: float,
+def stable_inversion_continuous(*, ss, reference: RestToRest, dt: float,
                                 k_start: int, k_stop: int, zeros=None,
                                 axis_tol: float = 1e-9) -> np.ndarray:
     """Interval averages of the DCP stable-inversion input on ``t_k = k dt``.
 
     Parameters
     ----------
-    ss : StateSpace
+    ss : control.StateSpace
         Continuous model (torque to tip).
     reference : RestToRest
         ``y_d``; must be ``C^r`` for the relative degree ``r`` of ``ss``.
@@ -106,7 +107,7 @@ def stable_inversion_continuous(*, ss: StateSpace, reference: RestToRest, dt: fl
     -------
     ndarray (k_stop - k_start,)
     """
-    if ss.discrete:
+    if SS.is_discrete(ss):
         raise InputError("needs a continuous model", item="dcp", field="dt")
     q, z, rho = inverse_partial_fractions(ss=ss, zeros=zeros, axis_tol=axis_tol)
     r = q.size - 1
@@ -149,7 +150,7 @@ def stable_inversion_continuous(*, ss: StateSpace, reference: RestToRest, dt: fl
     return total / dt
 
 
-def choose_epsilon_continuous(*, ss: StateSpace, axis_tol: float = 1e-9,
+def choose_epsilon_continuous(*, ss, axis_tol: float = 1e-9,
                               growth: float = 4.0) -> float:
     """Smallest ``|eps|`` such that ``G + eps`` (output ``y + eps u``, the continuous
     analogue of eq. 27) has no zero within ``axis_tol`` of the imaginary axis and no
@@ -162,13 +163,13 @@ def choose_epsilon_continuous(*, ss: StateSpace, axis_tol: float = 1e-9,
     if z.size == 0 or not np.any(np.abs(z.real) <= axis_tol * np.abs(z)):
         return 0.0
     zmax = float(np.max(np.abs(z)))
-    g = abs(ss.feedthrough)
+    g = abs(SS.feedthrough(ss))
     if g == 0.0:
-        g = 1e-6 * float(np.abs(ss.evaluate(np.array([1j * zmax])))[0])
+        g = 1e-6 * float(np.abs(SS.evaluate(ss, np.array([1j * zmax])))[0])
     for mag in g * 1.05 ** np.arange(-200, 200):
         for sign in (1.0, -1.0):
             eps = sign * mag
-            zz = invariant_zeros(ss.with_feedthrough(ss.feedthrough + eps))
+            zz = invariant_zeros(SS.with_feedthrough(ss, SS.feedthrough(ss) + eps))
             if zz.size == z.size and np.all(np.abs(zz.real) > 1e-6 * np.abs(zz)) \
                     and np.max(np.abs(zz)) <= growth * zmax:
                 return float(eps)

@@ -29,7 +29,7 @@ import numpy.polynomial.polynomial as P
 import scipy.linalg as sla
 
 from flexdyn.errors import InputError, NumericalError
-from flexdyn.feedforward.statespace import StateSpace
+from flexdyn.feedforward import statespace as SS
 from flexdyn.feedforward.zeros import invariant_zeros
 
 __all__ = ["DiscreteModel", "matched", "zoh", "zpk_realization", "INFINITE_ZEROS",
@@ -63,7 +63,7 @@ def _pair_up(roots):
     return upper, sorted(real)
 
 
-def zpk_realization(*, zeros, poles, gain: float, dt: float | None) -> StateSpace:
+def zpk_realization(*, zeros, poles, gain: float, dt: float | None):
     """Real state-space realization of ``gain * prod(x - z)/prod(x - p)`` (proper).
 
     A series connection of first- and second-order sections in controllable form;
@@ -142,7 +142,7 @@ def zpk_realization(*, zeros, poles, gain: float, dt: float | None) -> StateSpac
         Dprev = ds * Dprev
         pos += k
     C[:, :] = gain * Cprev
-    return StateSpace(A, B, C, [[gain * Dprev]], dt)
+    return SS.ss(A, B, C, [[gain * Dprev]], dt)
 
 
 def _probe_point(roots, *, discrete):
@@ -183,7 +183,7 @@ class DiscreteModel:
     method: str
     epsilon: float = 0.0
     continuous_zeros: np.ndarray | None = None
-    _realization: StateSpace | None = field(default=None, repr=False)
+    _realization: object = field(default=None, repr=False)
 
     @property
     def relative_degree(self) -> int:
@@ -223,7 +223,7 @@ class DiscreteModel:
         """``G_d(e^{j omega T})`` at ``omega`` (rad/s)."""
         return self.evaluate(np.exp(1j * np.asarray(omega, dtype=float) * self.dt))
 
-    def realization(self) -> StateSpace:
+    def realization(self):
         """A real state-space realization (the exact one for ZOH, sections otherwise)."""
         if self._realization is not None:
             return self._realization
@@ -239,7 +239,7 @@ class DiscreteModel:
         if eps == 0.0:
             return self
         ss = self.realization()
-        ss_hat = ss.with_feedthrough(ss.feedthrough + eps)
+        ss_hat = SS.with_feedthrough(ss, SS.feedthrough(ss) + eps)
         zeros = invariant_zeros(ss_hat)
         at = _probe_point(np.concatenate([zeros, self.poles]), discrete=True)
         gain = _gain_from_value(self.evaluate(at) + eps, at, zeros, self.poles)
@@ -253,13 +253,13 @@ def _snap_zero(values, scale, tol=1e-7):
     return v
 
 
-def matched(ss: StateSpace, *, dt: float, zeros=None, poles=None,
+def matched(ss, *, dt: float, zeros=None, poles=None,
             infinite_zeros: str = "minus_one") -> DiscreteModel:
     """Matched pole-zero equivalent of a continuous SISO model.
 
     Parameters
     ----------
-    ss : StateSpace
+    ss : control.StateSpace
         Continuous model.
     dt : float
         Sampling time ``T`` (s).
@@ -273,7 +273,7 @@ def matched(ss: StateSpace, *, dt: float, zeros=None, poles=None,
     -------
     DiscreteModel
     """
-    if ss.discrete:
+    if SS.is_discrete(ss):
         raise InputError("the model is already discrete", item="matched", field="dt")
     if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
         raise InputError(f"must be a positive number (got {dt!r})", item="matched", field="dt")
@@ -289,7 +289,7 @@ def matched(ss: StateSpace, *, dt: float, zeros=None, poles=None,
         raise InputError("improper model (more zeros than poles)", item="matched")
     # continuous high-frequency gain from one evaluation away from all roots
     at = _probe_point(np.concatenate([p, z]), discrete=False)
-    kc = _gain_from_value(complex(ss.evaluate(np.array([at]))[0]), at, z, p)
+    kc = _gain_from_value(complex(SS.evaluate(ss, np.array([at]))[0]), at, z, p)
     k = int(np.sum(p == 0) - np.sum(z == 0))
     laurent = kc * np.prod(-z[z != 0]) / np.prod(-p[p != 0])
     if abs(laurent.imag) > 1e-8 * abs(laurent):
@@ -308,7 +308,7 @@ def matched(ss: StateSpace, *, dt: float, zeros=None, poles=None,
                          method="matched", continuous_zeros=z)
 
 
-def zoh(ss: StateSpace, *, dt: float, poles=None) -> DiscreteModel:
+def zoh(ss, *, dt: float, poles=None) -> DiscreteModel:
     """Zero-order-hold equivalent (exact for piecewise-constant inputs).
 
     ``[[Phi, Gamma], [0, 1]] = expm([[A, B], [0, 0]] T)``; zeros from the pencil of
@@ -316,22 +316,22 @@ def zoh(ss: StateSpace, *, dt: float, poles=None) -> DiscreteModel:
     ``eig(A)`` with near-zero values snapped to 0, so that integrators map exactly to
     ``z = 1``), gain from one evaluation of the realization.
     """
-    if ss.discrete:
+    if SS.is_discrete(ss):
         raise InputError("the model is already discrete", item="zoh", field="dt")
     if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
         raise InputError(f"must be a positive number (got {dt!r})", item="zoh", field="dt")
-    n = ss.order
+    n = SS.order(ss)
     M = np.zeros((n + 1, n + 1))
     M[:n, :n] = ss.A
     M[:n, n:] = ss.B
     E = sla.expm(M * dt)
-    sd = StateSpace(E[:n, :n], E[:n, n:], ss.C, ss.D, float(dt))
+    sd = SS.ss(E[:n, :n], E[:n, n:], ss.C, ss.D, float(dt))
     zeros = invariant_zeros(sd)
     p = np.asarray(np.linalg.eigvals(ss.A) if poles is None else poles, dtype=complex)
     p = _snap_zero(p, 1.0 + (np.max(np.abs(p)) if p.size else 0.0))
     poles = np.exp(p * dt)
     poles[p == 0] = 1.0
     at = _probe_point(np.concatenate([zeros, poles]), discrete=True)
-    gain = _gain_from_value(complex(sd.evaluate(np.array([at]))[0]), at, zeros, poles)
+    gain = _gain_from_value(complex(SS.evaluate(sd, np.array([at]))[0]), at, zeros, poles)
     return DiscreteModel(zeros=zeros, poles=poles, gain=gain, dt=float(dt), method="zoh",
                          _realization=sd)

@@ -9,9 +9,13 @@ planar Timoshenko beams, quadratic interpolation). This is the same kind of mode
   ``int kGA (w' - psi)^2`` with 2-point *reduced* integration (free of shear locking;
   full integration locks: 1e-3 frequency errors at 100 elements for this link);
 * consistent mass ``int rhoA w^2 + rhoI psi^2`` (3-point Gauss, exact);
-* hub pinned (``w_0 = 0``), tip free; the torque acts on ``psi_0``, the output is the
-  absolute tip deflection ``w(L)`` (the model lives in the fixed frame, so its zero
-  eigenvalue is the rigid rotation).
+* hub pinned (``w_0 = 0``), tip free; the torque acts on ``psi_0``, the outputs are the
+  absolute tip deflection ``w(L)`` and the hub rotation ``psi_0`` (the model lives in the
+  fixed frame, so its zero eigenvalue is the rigid rotation);
+* the rigid rotation is known from the boundary conditions (``w = z``, ``psi = 1`` at every
+  node, an exact null vector of ``K``): the flexible modes are the eigenpairs of the pencil
+  restricted to its ``M``-orthogonal complement, so no eigenvalue has to be recognised as
+  zero by a threshold (for a slender link ``eps ||K||`` exceeds ``1e-8 lambda_1``).
 
 The linear time simulation is exact for piecewise-constant (zero-order-held) inputs:
 all modes are kept and each is discretized exactly (``expm``); the rigid mode as
@@ -21,14 +25,14 @@ linear runs).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg as sla
 
-from flexdyn.errors import InputError
+from flexdyn.errors import InputError, NumericalError
 from flexdyn.feedforward.link import RotatingLink
+from flexdyn.feedforward.plant import DiscreteModalPlant, ModalPlant
 
 __all__ = ["FEModel", "timoshenko_fe", "ModalPlant", "DiscreteModalPlant"]
 
@@ -59,92 +63,6 @@ def _element_matrices(link: RotatingLink, le: float):
         bvec[iw], bvec[ip] = d, -n
         ke += link.kGA * np.outer(bvec, bvec) * wt * jac
     return ke, me
-
-
-@dataclass(frozen=True, eq=False)
-class ModalPlant:
-    """A continuous plant in modal coordinates: ``q_i'' + 2 zeta_i w_i q_i' + w_i^2 q_i = b_i u``,
-    ``y = sum c_i q_i``. A mode with ``w_i = 0`` is a rigid mode."""
-
-    omega: np.ndarray
-    zeta: np.ndarray
-    b: np.ndarray
-    c: np.ndarray
-
-    def transfer(self, s) -> np.ndarray:
-        """``sum c_i b_i / (s^2 + 2 zeta_i w_i s + w_i^2)`` at complex ``s``."""
-        s = np.asarray(s, dtype=complex)[..., None]
-        den = s**2 + 2 * self.zeta * self.omega * s + self.omega**2
-        return np.sum(self.c * self.b / den, axis=-1)
-
-    def discretize(self, *, dt: float) -> "DiscreteModalPlant":
-        """Exact zero-order-hold discretization of every mode (closed form).
-
-        With ``sigma = zeta w``, ``w_d = w sqrt(1 - zeta^2)``:
-        ``Phi = e^{-sigma T} [[c + sigma/w_d s, s/w_d], [-w^2/w_d s, c - sigma/w_d s]]``,
-        ``Gamma = b [(1 - Phi_11)/w^2, s e^{-sigma T}/w_d]`` (``c, s`` of ``w_d T``);
-        rigid: ``[[1, T], [0, 1]]``, ``b [T^2/2, T]``.
-        """
-        if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
-            raise InputError(f"must be a positive number (got {dt!r})", item="plant",
-                             field="dt")
-        w, z = self.omega, self.zeta
-        n = w.size
-        Phi = np.zeros((n, 2, 2))
-        Gam = np.zeros((n, 2))
-        rigid = w == 0
-        Phi[rigid] = [[1.0, dt], [0.0, 1.0]]
-        Gam[rigid] = [0.5 * dt * dt, dt]
-        f = ~rigid
-        wf, zf = w[f], z[f]
-        sig = zf * wf
-        wd = wf * np.sqrt(1.0 - zf**2)
-        ex = np.exp(-sig * dt)
-        c, sn = np.cos(wd * dt), np.sin(wd * dt)
-        Phi[f, 0, 0] = ex * (c + sig / wd * sn)
-        Phi[f, 0, 1] = ex * sn / wd
-        Phi[f, 1, 0] = -ex * wf**2 / wd * sn
-        Phi[f, 1, 1] = ex * (c - sig / wd * sn)
-        Gam[f, 0] = (1.0 - ex * (c + sig / wd * sn)) / wf**2
-        Gam[f, 1] = ex * sn / wd
-        Gam *= self.b[:, None]
-        return DiscreteModalPlant(Phi=Phi, Gamma=Gam, c=self.c.copy(), dt=float(dt))
-
-
-@dataclass(frozen=True, eq=False)
-class DiscreteModalPlant:
-    """``x_i[k+1] = Phi_i x_i[k] + Gamma_i u[k]`` (``x_i = [q_i, q_i']``), ``y = sum c_i q_i``
-    (strictly proper: ``y[k]`` does not depend on ``u[k]``)."""
-
-    Phi: np.ndarray
-    Gamma: np.ndarray
-    c: np.ndarray
-    dt: float
-
-    def impulse_response(self, count: int) -> np.ndarray:
-        """``g[j]``, ``j = 0..count-1``: output at ``k = j`` for ``u = delta[k]`` (``g[0] = 0``)."""
-        g = np.zeros(count)
-        x = self.Gamma.copy()
-        P = self.Phi
-        for j in range(1, count):
-            g[j] = self.c @ x[:, 0]
-            x = np.einsum("nij,nj->ni", P, x)
-        return g
-
-    def simulate(self, u) -> np.ndarray:
-        """Output from rest for the held input sequence ``u``."""
-        u = np.asarray(u, dtype=float)
-        g = self.impulse_response(u.size)
-        return np.convolve(u, g)[: u.size]
-
-    def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Block-diagonal ``(Phi, Gamma, C)`` of the whole plant (for eigenvalue checks)."""
-        n = self.c.size
-        Phi = sla.block_diag(*self.Phi)
-        Gam = self.Gamma.reshape(2 * n, 1)
-        C = np.zeros((1, 2 * n))
-        C[0, 0::2] = self.c
-        return Phi, Gam, C
 
 
 @dataclass(frozen=True, eq=False)
@@ -180,19 +98,22 @@ class FEModel:
         return self.omega[1:count + 1].copy()
 
     def plant(self, *, damping_ratio: float = 0.0) -> ModalPlant:
-        """All modes as a :class:`ModalPlant` (the rigid mode undamped)."""
+        """All modes as a :class:`ModalPlant` (the rigid mode undamped), outputs the tip
+        position ``right:w`` and the hub rotation ``0:psi``."""
         if not (isinstance(damping_ratio, (int, float)) and 0 <= damping_ratio < 1):
             raise InputError(f"must be in [0, 1) (got {damping_ratio!r})", item="fe",
                              field="damping_ratio")
         zeta = np.full(self.omega.size, float(damping_ratio))
         zeta[0] = 0.0
         b = self.modes.T @ self.force
-        c = self.modes[self.tip, :].copy()
-        return ModalPlant(omega=self.omega.copy(), zeta=zeta, b=b, c=c)
+        c = np.vstack([self.modes[self.tip, :], self.modes[0, :]])
+        return ModalPlant(omega=self.omega.copy(), zeta=zeta, b=b, c=c,
+                          outputs=("right:w", "0:psi"),
+                          description=f"Timoshenko FE prototype, {self.n_elements} elements")
 
     def transfer(self, s) -> np.ndarray:
         """Tip deflection per hub torque (undamped), by modal superposition."""
-        return self.plant().transfer(s)
+        return self.plant().transfer(s)[..., 0]
 
 
 def timoshenko_fe(*, link: RotatingLink, n_elements: int = 100) -> FEModel:
@@ -225,18 +146,20 @@ def timoshenko_fe(*, link: RotatingLink, n_elements: int = 100) -> FEModel:
     force = np.zeros(ndof - 1)
     force[0] = 1.0                               # psi_0 is the first kept dof
     tip = ndof - 3                               # w of the last node (index 2 nn - 2 - 1)
-    lam, V = sla.eigh(K, M)
-    # the rigid rotation (w = z, psi = 1) is an exact null vector of K
-    if abs(lam[0]) > 1e-8 * lam[1]:
-        raise InputError("no rigid mode found (check boundary conditions)", item="fe")
-    omega = np.sqrt(np.clip(lam, 0.0, None))
-    omega[0] = 0.0
-    # the rigid mode exactly (w = z, psi = 1 at every node, M-normalized): the computed
-    # null vector carries an error ~ eps ||K|| / omega_1^2
+    # the rigid rotation from the boundary conditions: w = z, psi = 1 at every node
     z_nodes = np.linspace(0.0, link.length, nn)
     rigid = np.empty(ndof)
     rigid[0::2], rigid[1::2] = z_nodes, 1.0
     rigid = rigid[keep]
-    V[:, 0] = rigid / np.sqrt(rigid @ M @ rigid)
+    rigid = rigid / np.sqrt(rigid @ M @ rigid)
+    resid = np.linalg.norm(K @ rigid) / (np.linalg.norm(K, 1) * np.linalg.norm(rigid))
+    if resid > 1e3 * ndof * np.finfo(float).eps:        # cannot happen for this assembly
+        raise NumericalError(f"the rigid rotation is not a null vector of K (relative "
+                             f"residual {resid:.1e})", status="fe-rigid-mode")
+    # flexible modes: the pencil on the M-orthogonal complement of the rigid mode
+    Q = sla.null_space((M @ rigid)[None, :])                 # ndof x (ndof - 1)
+    lam, W = sla.eigh(Q.T @ K @ Q, Q.T @ M @ Q)
+    V = np.column_stack([rigid, Q @ W])
+    omega = np.concatenate([[0.0], np.sqrt(np.clip(lam, 0.0, None))])
     return FEModel(link=link, n_elements=ne, K=K, M=M, force=force, tip=tip, omega=omega,
                    modes=V)

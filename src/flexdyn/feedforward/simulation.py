@@ -1,25 +1,21 @@
-"""Sampled-data tracking simulation: feed-forward plus the paper's digital PD.
+"""Sampled-data tracking simulation: feed-forward plus an optional digital feedback loop.
 
-Loop (paper Fig. 3, with the reference known in advance): at each sample ``k`` the tip
-position ``y[k]`` is measured, ``e[k] = y*[k] - y[k]``, and the held torque is
-
-    u[k] = u_ff[k] + kp e[k] + kd (e[k] - e[k-1]) / T
-
-(``kp = 0.55``, ``kd = 0.001`` in the paper). The plant is strictly proper
-(``y[k]`` depends on ``u[k-1]`` and earlier), given by its exact discrete impulse
-response, so the loop is ``y[k] = sum_{j>=1} g[j] u[k-j]``.
+At each sample ``k`` the plant outputs ``y[k]`` are measured (tip position, hub angle,
+...), the loop (:mod:`flexdyn.feedforward.feedback`) computes ``du[k]`` from the measured
+deviations ``y_m[k] - r[k]`` and the held torque is ``u[k] = u_ff[k] + du[k]``. The plant is
+given by its exact discrete pulse response (``y[k]`` depends on ``u[k-1]`` and earlier):
+``y[k] = sum_{j>=1} g[j] u[k-j]``. The paper's loop (Fig. 3) is the ``tip_pd`` loop.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from flexdyn.errors import InputError
-from flexdyn.feedforward.fe_model import DiscreteModalPlant
 
-__all__ = ["LoopResult", "simulate_tracking", "closed_loop_spectral_radius"]
+__all__ = ["LoopResult", "simulate_tracking"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -32,7 +28,10 @@ class LoopResult:
         Sample times (s); the reference starts at ``t = 0``.
     y, y_ref, u, u_ff : ndarray
         Tip position (m), reference (m), total and feed-forward torque (N m).
-    kp, kd : float
+    loop : str or None
+        Name of the feedback loop (``None``: open loop).
+    measured : dict
+        Other measured outputs (e.g. ``hub``) by name.
     """
 
     t: np.ndarray
@@ -40,69 +39,76 @@ class LoopResult:
     y_ref: np.ndarray
     u: np.ndarray
     u_ff: np.ndarray
-    kp: float
-    kd: float
+    loop: str | None = None
+    measured: dict = field(default_factory=dict)
 
     @property
     def error(self) -> np.ndarray:
         """Tracking error ``y - y*`` (m)."""
         return self.y - self.y_ref
 
+    @property
+    def closed(self) -> bool:
+        return self.loop is not None
 
-def simulate_tracking(*, plant: DiscreteModalPlant, y_ref, k_start: int, u_ff=None,
-                      kp: float = 0.0, kd: float = 0.0,
-                      impulse: np.ndarray | None = None) -> LoopResult:
+
+def _convolve_outputs(u, g):
+    n = u.size
+    return np.column_stack([np.convolve(u, g[:, i])[:n] for i in range(g.shape[1])])
+
+
+def simulate_tracking(*, pulse, outputs: dict, y_ref, k_start: int, dt: float, u_ff=None,
+                      loop=None, references: dict | None = None) -> LoopResult:
     """Run the loop from rest on the grid ``k = k_start .. k_start + len(y_ref) - 1``.
 
     Parameters
     ----------
-    plant : DiscreteModalPlant
+    pulse : ndarray (n, p)
+        The plant's pulse response (:meth:`DiscreteModalPlant.pulse_response`), at least
+        as long as ``y_ref``.
+    outputs : dict
+        ``name -> column of pulse``; must contain ``tip``.
     y_ref : array_like
-        Reference at the samples.
+        Tip reference at the samples.
     k_start : int
         Index of the first sample (``t = k dt``).
+    dt : float
+        Sampling time (s).
     u_ff : array_like, optional
         Feed-forward torque (zero if omitted: feedback alone).
-    kp, kd : float
-        PD gains (N m/m, N m s/m); ``0, 0`` runs open loop.
-    impulse : ndarray, optional
-        Precomputed ``plant.impulse_response(len(y_ref))``.
+    loop : Loop, optional
+        Feedback loop (open loop if omitted).
+    references : dict, optional
+        ``name -> reference`` of each measured output other than ``tip`` (default zero).
     """
     y_ref = np.asarray(y_ref, dtype=float)
     n = y_ref.size
     u_ff = np.zeros(n) if u_ff is None else np.asarray(u_ff, dtype=float)
     if u_ff.shape != y_ref.shape:
         raise InputError(f"u_ff has {u_ff.size} samples, y_ref {n}", item="simulate_tracking")
-    g = plant.impulse_response(n) if impulse is None else impulse
-    dt = plant.dt
+    g = np.asarray(pulse, dtype=float)[:n]
     t = (k_start + np.arange(n)) * dt
-    if kp == 0.0 and kd == 0.0:
-        y = np.convolve(u_ff, g)[:n]
-        return LoopResult(t=t, y=y, y_ref=y_ref, u=u_ff.copy(), u_ff=u_ff, kp=0.0, kd=0.0)
-    y = np.zeros(n)
+    names = list(outputs)
+    cols = [outputs[m] for m in names]
+    if loop is None:
+        Y = _convolve_outputs(u_ff, g[:, cols])
+        return LoopResult(t=t, y=Y[:, names.index("tip")], y_ref=y_ref, u=u_ff.copy(),
+                          u_ff=u_ff, loop=None,
+                          measured={m: Y[:, i] for i, m in enumerate(names) if m != "tip"})
+    refs = {"tip": y_ref, **(references or {})}
+    R = np.column_stack([refs.get(m, np.zeros(n)) for m in loop.measured])
+    mi = [names.index(m) for m in loop.measured]
+    Y = np.zeros((n, len(names)))
     u = np.zeros(n)
-    e_prev = 0.0
-    gr = g[1:]
+    z = np.zeros(loop.Ac.shape[0])
+    gr = g[1:, cols]                                    # (n - 1, p)
+    Cc, Dc = loop.Cc[0], loop.Dc[0]
     for k in range(n):
         if k:
-            y[k] = gr[:k] @ u[k - 1::-1]
-        e = y_ref[k] - y[k]
-        u[k] = u_ff[k] + kp * e + kd * (e - e_prev) / dt
-        e_prev = e
-    return LoopResult(t=t, y=y, y_ref=y_ref, u=u, u_ff=u_ff, kp=float(kp), kd=float(kd))
-
-
-def closed_loop_spectral_radius(*, plant: DiscreteModalPlant, kp: float, kd: float) -> float:
-    """Spectral radius of the sampled loop with the PD (``<= 1``: not unstable).
-
-    State ``[x, e[k-1]]``: ``x+ = (Phi - Gamma (kp + kd/T) C) x - Gamma (kd/T) m``,
-    ``m+ = -C x``.
-    """
-    Phi, Gam, C = plant.matrices()
-    dt = plant.dt
-    n = Phi.shape[0]
-    M = np.zeros((n + 1, n + 1))
-    M[:n, :n] = Phi - Gam @ C * (kp + kd / dt)
-    M[:n, n] = -Gam[:, 0] * kd / dt
-    M[n, :n] = -C[0]
-    return float(np.max(np.abs(np.linalg.eigvals(M))))
+            Y[k] = u[k - 1::-1] @ gr[:k]
+        dy = Y[k, mi] - R[k]
+        u[k] = u_ff[k] + Cc @ z + Dc @ dy
+        z = loop.Ac @ z + loop.Bc @ dy
+    return LoopResult(t=t, y=Y[:, names.index("tip")], y_ref=y_ref, u=u, u_ff=u_ff,
+                      loop=loop.name,
+                      measured={m: Y[:, i] for i, m in enumerate(names) if m != "tip"})

@@ -1,21 +1,20 @@
-"""A small immutable SISO state-space model (continuous or discrete).
+"""SISO models as python-control ``StateSpace`` objects, and the few operations needed here.
 
-``x' = A x + B u`` (continuous, ``dt is None``) or ``x[k+1] = A x[k] + B u[k]``
-(discrete, sampling time ``dt``), ``y = C x + D u``. Shapes: ``A (n, n)``,
-``B (n, 1)``, ``C (1, n)``, ``D (1, 1)``. Kept deliberately tiny: python-control is
-not imported by numerical modules (import cost) and its ``ss2tf`` is noisy without
-slycot, so flexdyn stays in state space and in pole/zero form.
+``x' = A x + B u`` (continuous, ``dt = 0``) or ``x[k+1] = A x[k] + B u[k]`` (discrete,
+sampling time ``dt``), ``y = C x + D u``; shapes ``(n, n)``, ``(n, 1)``, ``(1, n)``,
+``(1, 1)``. flexdyn stays in state space and in pole/zero form (python-control's
+``ss2tf`` is noisy without slycot); python-control is imported only when a model is
+built, so importing the numerical modules stays fast.
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass
 
 import numpy as np
 
 from flexdyn.errors import InputError
 
-__all__ = ["StateSpace"]
+__all__ = ["ss", "evaluate", "markov", "with_feedthrough", "feedthrough", "simulate",
+           "is_discrete", "order"]
 
 
 def _matrix(value, name, shape):
@@ -31,98 +30,82 @@ def _matrix(value, name, shape):
                              item="StateSpace", field=name)
     if not np.all(np.isfinite(a)):
         raise InputError("contains NaN or infinity", item="StateSpace", field=name)
-    a.setflags(write=False)
     return a
 
 
-@dataclass(frozen=True, eq=False)
-class StateSpace:
-    """SISO state-space model.
+def ss(A, B, C, D, dt=None):
+    """A validated SISO ``control.StateSpace`` (``dt=None``: continuous time)."""
+    import control
 
-    Parameters
-    ----------
-    A, B, C, D : array_like
-        ``(n, n)``, ``(n, 1)``, ``(1, n)``, ``(1, 1)``.
-    dt : float or None
-        Sampling time (s) of a discrete model; ``None`` for continuous time.
-    """
+    A = _matrix(A, "A", (None, None))
+    n = A.shape[0]
+    if A.shape != (n, n):
+        raise InputError(f"must be square (got {A.shape})", item="StateSpace", field="A")
+    B = _matrix(np.reshape(B, (n, 1)) if np.size(B) == n else B, "B", (n, 1))
+    C = _matrix(np.reshape(C, (1, n)) if np.size(C) == n else C, "C", (1, n))
+    D = _matrix(D, "D", (1, 1))
+    if dt is not None and not (np.isfinite(dt) and dt > 0):
+        raise InputError(f"must be a positive sampling time or None (got {dt!r})",
+                         item="StateSpace", field="dt")
+    return control.ss(A, B, C, D, 0 if dt is None else float(dt))
 
-    A: np.ndarray
-    B: np.ndarray
-    C: np.ndarray
-    D: np.ndarray
-    dt: float | None = None
 
-    def __post_init__(self):
-        A = _matrix(self.A, "A", (None, None))
-        n = A.shape[0]
-        if A.shape != (n, n):
-            raise InputError(f"must be square (got {A.shape})", item="StateSpace", field="A")
-        object.__setattr__(self, "A", A)
-        object.__setattr__(self, "B", _matrix(np.reshape(self.B, (n, 1)) if np.size(self.B) == n
-                                              else self.B, "B", (n, 1)))
-        object.__setattr__(self, "C", _matrix(np.reshape(self.C, (1, n)) if np.size(self.C) == n
-                                              else self.C, "C", (1, n)))
-        object.__setattr__(self, "D", _matrix(self.D, "D", (1, 1)))
-        if self.dt is not None and not (np.isfinite(self.dt) and self.dt > 0):
-            raise InputError(f"must be a positive sampling time or None (got {self.dt!r})",
-                             item="StateSpace", field="dt")
+def is_discrete(sys) -> bool:
+    return bool(sys.dt)
 
-    @property
-    def order(self) -> int:
-        """Number of states ``n``."""
-        return self.A.shape[0]
 
-    @property
-    def discrete(self) -> bool:
-        return self.dt is not None
+def order(sys) -> int:
+    return int(sys.nstates)
 
-    @property
-    def feedthrough(self) -> float:
-        return float(self.D[0, 0])
 
-    def evaluate(self, x) -> np.ndarray:
-        """Transfer function ``C (x I - A)^-1 B + D`` at complex points ``x`` (``s`` or ``z``).
+def feedthrough(sys) -> float:
+    return float(np.asarray(sys.D)[0, 0])
 
-        Batched over ``x`` (shape preserved); solves one complex system per point.
-        """
-        x = np.asarray(x, dtype=complex)
-        flat = x.ravel()
-        n = self.order
-        out = np.empty(flat.shape, dtype=complex)
-        eye = np.eye(n)
-        chunk = max(1, 4_000_000 // max(n * n, 1))
-        for start in range(0, flat.size, chunk):
-            xs = flat[start:start + chunk]
-            M = xs[:, None, None] * eye[None] - self.A[None]
-            rhs = np.broadcast_to(self.B, (xs.size, n, 1))
-            sol = np.linalg.solve(M, rhs)
-            out[start:start + chunk] = (self.C[None] @ sol)[:, 0, 0] + self.D[0, 0]
-        return out.reshape(x.shape)
 
-    def markov(self, count: int) -> np.ndarray:
-        """Markov parameters ``C A^(k-1) B``, ``k = 1..count``."""
-        out = np.empty(count)
-        v = self.B[:, 0].copy()
-        for k in range(count):
-            out[k] = float(self.C[0] @ v)
-            v = self.A @ v
-        return out
+def evaluate(sys, x) -> np.ndarray:
+    """``C (x I - A)^-1 B + D`` at complex points ``x`` (``s`` or ``z``), batched, shape kept."""
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+    x = np.asarray(x, dtype=complex)
+    flat = x.ravel()
+    n = A.shape[0]
+    out = np.empty(flat.shape, dtype=complex)
+    eye = np.eye(n)
+    chunk = max(1, 4_000_000 // max(n * n, 1))
+    for start in range(0, flat.size, chunk):
+        xs = flat[start:start + chunk]
+        M = xs[:, None, None] * eye[None] - A[None]
+        sol = np.linalg.solve(M, np.broadcast_to(B, (xs.size, n, 1)))
+        out[start:start + chunk] = (C[None] @ sol)[:, 0, 0] + D[0, 0]
+    return out.reshape(x.shape)
 
-    def with_feedthrough(self, D: float) -> "StateSpace":
-        """The same model with feedthrough ``D`` (e.g. the output perturbation of eq. 27)."""
-        return StateSpace(self.A, self.B, self.C, np.array([[float(D)]]), self.dt)
 
-    def simulate(self, u, *, x0=None) -> np.ndarray:
-        """Output of a *discrete* model for the input sequence ``u`` (from rest unless ``x0``)."""
-        if self.dt is None:
-            raise InputError("simulate() needs a discrete model; discretize first",
-                             item="StateSpace", field="dt")
-        u = np.asarray(u, dtype=float)
-        x = np.zeros(self.order) if x0 is None else np.array(x0, dtype=float)
-        y = np.empty(u.size)
-        A, b, c, d = self.A, self.B[:, 0], self.C[0], self.D[0, 0]
-        for k, uk in enumerate(u):
-            y[k] = c @ x + d * uk
-            x = A @ x + b * uk
-        return y
+def markov(sys, count: int) -> np.ndarray:
+    """Markov parameters ``C A^(k-1) B``, ``k = 1..count``."""
+    A, B, C = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C))
+    out = np.empty(count)
+    v = B[:, 0].copy()
+    for k in range(count):
+        out[k] = float(C[0] @ v)
+        v = A @ v
+    return out
+
+
+def with_feedthrough(sys, D: float):
+    """The same model with feedthrough ``D`` (e.g. the output perturbation of eq. 27)."""
+    return ss(sys.A, sys.B, sys.C, [[float(D)]], sys.dt if sys.dt else None)
+
+
+def simulate(sys, u, *, x0=None) -> np.ndarray:
+    """Output of a *discrete* model for the input sequence ``u`` (from rest unless ``x0``)."""
+    if not sys.dt:
+        raise InputError("simulate() needs a discrete model; discretize first",
+                         item="StateSpace", field="dt")
+    A, b, c = np.asarray(sys.A), np.asarray(sys.B)[:, 0], np.asarray(sys.C)[0]
+    d = feedthrough(sys)
+    u = np.asarray(u, dtype=float)
+    x = np.zeros(A.shape[0]) if x0 is None else np.array(x0, dtype=float)
+    y = np.empty(u.size)
+    for k, uk in enumerate(u):
+        y[k] = c @ x + d * uk
+        x = A @ x + b * uk
+    return y

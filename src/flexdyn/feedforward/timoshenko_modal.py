@@ -57,12 +57,11 @@ from scipy.optimize import brentq
 
 from flexdyn.errors import ConvergenceError, InputError
 from flexdyn.feedforward.link import RotatingLink
-from flexdyn.feedforward.statespace import StateSpace
 
 __all__ = ["HuangParameters", "huang_parameters", "frequency_equation", "modal_frequencies",
            "mode_shape", "shape_function", "forcing_coefficients", "static_flexibility",
            "paper_offset",
-           "ModalModel", "modal_model", "FORMS"]
+           "LinkModes", "link_modes", "FORMS"]
 
 #: Truncations of (25): ``paper`` -- (25) verbatim, with the feedthrough
 #: ``-sum G_2n W_n(L)``; ``modal`` -- the plain modal truncation (no feedthrough);
@@ -290,8 +289,10 @@ def _quadrature(link, omega):
 
 
 @dataclass(frozen=True, eq=False)
-class ModalModel:
-    """Modal data of the rotating link and the truncated transfer function (25).
+class LinkModes:
+    """Modes of the rotating link: frequencies, shapes, coefficients (12)-(13), and (25).
+
+    :meth:`modal_model` gives the truncated (25) as the project's one modal model.
 
     Modes are mass-normalized (``m_n = 1``) with ``W_n(L) > 0``.
 
@@ -379,64 +380,36 @@ class ModalModel:
         return L / (self.J_theta * s**2) + terms.sum(axis=-1) + self.feedthrough(n_modes=n,
                                                                                  form=form)
 
-    def state_space(self, *, n_modes: int = 4, form: str = "paper") -> StateSpace:
-        """Realization of the truncated (25): states ``[w_r theta, theta', omega_n q_n, q_n']``.
+    def modal_model(self, *, n_modes: int = 4, form: str = "paper"):
+        """The truncated (25) as a :class:`flexdyn.analysis.modal_model.ModalModel`.
 
-        ``theta'' = u/J``, ``q_n'' = -omega_n^2 q_n + beta_n u`` with
-        ``beta_n = G*_2n + omega_n^2 G_2n`` (paper) or ``Psi_n(0)`` (modal, static),
-        ``y = L theta + sum W_n(L) q_n + D u``. Position states are scaled by a frequency
-        (``w_r = omega_1``, ``omega_n``) for a balanced pencil.
+        Rigid part ``L/(J s^2)``, modes ``W_n(L) beta_n / (s^2 + omega_n^2)`` with
+        ``beta_n = G*_2n + omega_n^2 G_2n`` (paper) or ``Psi_n(0)`` (modal, static), and the
+        constant term of ``form`` as ``D``: input the hub couple ``0:M``, output ``right:w``.
         """
+        from flexdyn.analysis.modal_model import ModalModel
+
         n = self._n(n_modes)
-        self.feedthrough(n_modes=n, form=form)          # validates form
-        wr = float(self.omega[0]) if self.n_modes else 1.0
-        order = 2 + 2 * n
-        A = np.zeros((order, order))
-        B = np.zeros((order, 1))
-        C = np.zeros((1, order))
-        A[0, 1] = wr
-        B[1, 0] = 1.0 / self.J_theta
-        C[0, 0] = self.link.length / wr
-        beta = self._input_gains(n, form)
-        for i in range(n):
-            j = 2 + 2 * i
-            w = self.omega[i]
-            A[j, j + 1], A[j + 1, j] = w, -w
-            B[j + 1, 0] = beta[i]
-            C[0, j] = self.W_tip[i] / w
-        return StateSpace(A, B, C, [[self.feedthrough(n_modes=n, form=form)]])
+        D = self.feedthrough(n_modes=n, form=form)          # validates form
+        w = self.omega[:n]
+        P = self.W_tip[:n] * self._input_gains(n, form)
+        return ModalModel.from_residues(
+            roots=1j * w, residues=(P / (2j * w))[:, None, None], inputs=("0:M",),
+            outputs=("right:w",), rigid=(np.array([[self.link.length / self.J_theta]]),
+                                         np.zeros((1, 1))),
+            D=np.array([[D]]), undamped=True, rigid_body_modes=1,
+            next_root=float(self.omega[n]) if n < self.n_modes else float("inf"),
+            model_name=self.link.name, static_correction=form == "static",
+            source=f"Macchelli & Melchiorri eq. (25), form {form!r}")
 
     def zeros(self, *, n_modes: int = 4, form: str = "paper") -> np.ndarray:
-        """Transmission zeros of the truncated model, computed in ``lambda = s^2``.
-
-        ``G~`` is a function of ``s^2`` only, so its zeros are ``s = +/- sqrt(lambda_i)``
-        with ``lambda_i`` the invariant zeros of the first-order realization
-        ``D + L/(J lambda) + sum W_n(L) beta_n/(lambda + omega_n^2)`` (Rosenbrock pencil).
-        Real ``lambda < 0`` give zero pairs exactly on the imaginary axis.
-        """
-        from flexdyn.feedforward.zeros import invariant_zeros
-
-        n = self._n(n_modes)
-        ref = float(self.omega[0]) ** 2 if self.n_modes else 1.0
-        A = np.diag(np.concatenate([[0.0], -self.omega[:n] ** 2 / ref]))
-        B = np.concatenate([[1.0 / self.J_theta], self._input_gains(n, form)])[:, None]
-        C = np.concatenate([[self.link.length], self.W_tip[:n]])[None, :] / ref
-        lam = invariant_zeros(StateSpace(A, B, C, [[self.feedthrough(n_modes=n, form=form)]]))
-        lam = lam * ref
-        out = []
-        for v in lam:
-            if abs(v.imag) <= 1e-12 * abs(v):
-                v = v.real
-                r = math.sqrt(abs(v))
-                out += [r, -r] if v > 0 else [1j * r, -1j * r]
-            else:
-                r = np.sqrt(complex(v))
-                out += [r, -r]
-        out = np.array(out, dtype=complex)
-        return out[np.lexsort((out.imag, out.real))]
+        """Transmission zeros of the truncated model, computed in ``lambda = s^2``
+        (:meth:`flexdyn.analysis.modal_model.ModalModel.zeros`): real ``lambda < 0`` give
+        zero pairs exactly on the imaginary axis."""
+        return self.modal_model(n_modes=n_modes, form=form).zeros()
 
 
-def modal_model(*, link: RotatingLink, n_modes: int = 4) -> ModalModel:
+def link_modes(*, link: RotatingLink, n_modes: int = 4) -> "LinkModes":
     """Frequencies, mass-normalized modes and coefficients (12), (13) of the first modes.
 
     The integrals (12), (13) use composite 16-point Gauss-Legendre quadrature with
@@ -447,7 +420,7 @@ def modal_model(*, link: RotatingLink, n_modes: int = 4) -> ModalModel:
     >>> from flexdyn.feedforward.link import RotatingLink
     >>> link = RotatingLink.from_section(length=1.0, E=200e6, G=75e6, density=7800.0,
     ...                                  width=0.01, height=0.01, shear_coefficient=0.85)
-    >>> m = modal_model(link=link, n_modes=2)
+    >>> m = link_modes(link=link, n_modes=2)
     >>> [round(float(w), 6) for w in m.omega]
     [7.125188, 23.076497]
     """
@@ -473,6 +446,6 @@ def modal_model(*, link: RotatingLink, n_modes: int = 4) -> ModalModel:
         W_tip.append(float(Wl[0] * scale))
         Psi_hub.append(float(P0[1] * scale))
         shapes.append(scale)
-    return ModalModel(link=link, omega=omega, regime=hp.regime.astype(int),
+    return LinkModes(link=link, omega=omega, regime=hp.regime.astype(int),
                       W_tip=np.array(W_tip), Psi_hub=np.array(Psi_hub), G2=np.array(G2),
                       G2_star=np.array(G2s), _shapes=tuple(shapes))

@@ -15,19 +15,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg as sla
-
-from flexdyn.feedforward.statespace import StateSpace
 
 __all__ = ["invariant_zeros", "ZeroSplit", "split_zeros", "unit_circle_distance"]
 
 
-def invariant_zeros(ss: StateSpace, *, infinite_ratio: float = 1e10) -> np.ndarray:
+def invariant_zeros(ss, *, infinite_ratio: float = 1e10) -> np.ndarray:
     """Finite invariant zeros of a SISO state-space model (continuous or discrete).
 
     Parameters
     ----------
-    ss : StateSpace
+    ss : control.StateSpace
     infinite_ratio : float
         Eigenvalues larger than ``infinite_ratio * (1 + max |eig(A)|)`` in modulus (or
         with ``|beta| <= eps |alpha|``) count as infinite.
@@ -37,24 +34,9 @@ def invariant_zeros(ss: StateSpace, *, infinite_ratio: float = 1e10) -> np.ndarr
     ndarray (complex)
         Sorted by real part, then imaginary part; conjugate pairs exact for real models.
     """
-    n = ss.order
-    nb = np.linalg.norm(ss.B) or 1.0
-    nc = np.linalg.norm(ss.C) or 1.0
-    M = np.block([[ss.A, ss.B / nb], [ss.C / nc, ss.D / (nb * nc)]])
-    N = np.zeros_like(M)
-    N[:n, :n] = np.eye(n)
-    ab = sla.eig(M, N, right=False, homogeneous_eigvals=True)
-    alpha, beta = ab[0], ab[1]
-    scale = 1.0 + (np.max(np.abs(np.linalg.eigvals(ss.A))) if n else 0.0)
-    finite = np.abs(beta) > np.finfo(float).eps * np.abs(alpha)
-    lam = np.full(alpha.shape, np.inf, dtype=complex)
-    lam[finite] = alpha[finite] / beta[finite]
-    keep = finite & (np.abs(lam) < infinite_ratio * scale)
-    z = lam[keep]
-    # real model: make conjugate pairs exact and real zeros real
-    tol = 1e3 * np.finfo(float).eps * np.maximum(1.0, np.abs(z))
-    z = np.where(np.abs(z.imag) <= tol, z.real + 0j, z)
-    return z[np.lexsort((z.imag, z.real))]
+    from flexdyn.analysis.modal_model import pencil_zeros
+
+    return pencil_zeros(ss.A, ss.B, ss.C, ss.D, infinite_ratio=infinite_ratio)
 
 
 def unit_circle_distance(zeros) -> np.ndarray:
