@@ -26,10 +26,12 @@ design:
   accuracy: 1.0e-6     # |z_u|^-k_pre
 plant:                 # virtual prototype
   n_elements: 100
-  damping_ratio: 0.0
-feedback:              # digital PD on the tip error
-  kp: 0.55
-  kd: 0.001
+  damping_ratio: 0.0   # undamped like the paper's linear runs
+feedback:              # digital loops, each run with every method; stability is reported
+  - kind: hub_pd       # collocated hub-angle PD, gains from a rigid-body design
+  - kind: tip_pd       # the paper's PD on the tip error
+    kp: 0.55
+    kd: 0.001
 methods: [steering, steering_zoh, stable_inversion, dcp, zpetc, feedback]
 simulation:
   settle: 2.0          # s after the motion

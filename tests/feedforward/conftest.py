@@ -7,7 +7,7 @@ from flexdyn.cases.macchelli import macchelli_link, macchelli_reference
 from flexdyn.feedforward.discretize import matched
 from flexdyn.feedforward.fe_model import timoshenko_fe
 from flexdyn.feedforward.link import RotatingLink
-from flexdyn.feedforward.timoshenko_modal import modal_model
+from flexdyn.feedforward.timoshenko_modal import link_modes
 
 TS = 0.005
 
@@ -27,7 +27,7 @@ def stubby():
 
 @pytest.fixture(scope="session")
 def modal(link):
-    return modal_model(link=link, n_modes=8)
+    return link_modes(link=link, n_modes=8)
 
 
 @pytest.fixture(scope="session")
@@ -38,9 +38,8 @@ def fe(link):
 @pytest.fixture(scope="session")
 def paper_gd(modal):
     """Matched G_d of G~ (N_m = 4, eq. 25 as printed) at Ts = 0.005 s."""
-    ss = modal.state_space(n_modes=4, form="paper")
-    poles = np.concatenate([[0.0, 0.0], 1j * modal.omega[:4], -1j * modal.omega[:4]])
-    return matched(ss, dt=TS, zeros=modal.zeros(n_modes=4, form="paper"), poles=poles)
+    mm = modal.modal_model(n_modes=4, form="paper")
+    return matched(mm.statespace(), dt=TS, zeros=mm.zeros(), poles=mm.poles())
 
 
 @pytest.fixture(scope="session")

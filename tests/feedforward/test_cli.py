@@ -18,6 +18,7 @@ link: {length: 1.0, E: 200e6, G: 75e6, density: 7800, width: 0.01, height: 0.01,
 reference: {kind: polynomial, smoothness: 3, distance: 0.5, duration: 1.5}
 design: {n_modes: 4, sampling_time: 0.005, epsilon: auto, accuracy: 1.0e-4}
 plant: {n_elements: 20}
+feedback: {kp: 0.55, kd: 0.001}
 methods: [steering, feedback]
 simulation: {settle: 1.0}
 convergence_modes: []
@@ -38,9 +39,11 @@ def test_small_run_writes_everything_and_json(tmp_path):
     assert r.returncode == 0, r.stderr
     runs = json.loads(r.stdout)
     names = {(d["method"], d["feedback"]) for d in runs}
-    assert names == {("steering", False), ("steering", True), ("feedback", True)}
+    assert names == {("steering", None), ("steering", "tip_pd"), ("feedback", "tip_pd")}
     for d in runs:
-        assert {"rms_error", "peak_error", "pre_action_s", "peak_torque"} <= set(d)
+        assert {"rms_error", "peak_error", "pre_action_s", "peak_torque", "stable",
+                "spectral_radius", "usable"} <= set(d)
+        assert (d["stable"] is None) == (d["feedback"] is None)
     files = {p.name for p in out.iterdir()}
     assert {"report.txt", "metrics.csv", "results.json", "tracking.png", "validation.png",
             "zeros.png", "methods.png"} <= files
@@ -95,7 +98,9 @@ def test_not_a_mapping(tmp_path, capsys):
 
 def test_bundled_example_is_valid():
     cfg = load_config(ROOT / "examples" / "macchelli_link.yaml")
-    assert cfg.design.n_modes == 4 and cfg.feedback.kp == 0.55 and cfg.feedback.kd == 0.001
+    loops = {f.kind: f for f in cfg.feedback}
+    assert cfg.design.n_modes == 4 and loops["tip_pd"].kp == 0.55 and loops["tip_pd"].kd == 0.001
+    assert "hub_pd" in loops
     assert cfg.link.E == 200e6 and cfg.design.sampling_time == 0.005
 
 

@@ -46,7 +46,11 @@ def test_paper_design_residuals_are_at_machine_precision(paper_gd):
     assert len(d.residuals) == 2 and max(d.residuals) < 1e-15
     # and the identities hold coefficient by coefficient
     lhs = P.polyadd(P.polymul(d.A, d.Nu), P.polymul(d.B, d.Ns))
-    np.testing.assert_allclose(lhs, d.D, atol=1e-13 * np.max(np.abs(d.D)))
+    tol = 1e-13 * np.max(np.abs(d.D))
+    # the products may carry coefficients above deg D that are rounding (e.g. 2.8e-17):
+    # they must be zero to the same tolerance, then the rest must match D
+    assert lhs.size >= d.D.size and np.all(np.abs(lhs[d.D.size:]) <= tol)
+    np.testing.assert_allclose(lhs[: d.D.size], d.D, atol=tol)
     zk = np.zeros(d.k_pre + 1)
     zk[-1] = 1.0
     rhs = P.polyadd(P.polymul(d.P, d.Nu), P.polymul(d.B0, zk))

@@ -13,6 +13,7 @@ from flexdyn.feedforward.filtering import advance
 from flexdyn.feedforward.inversion import zpetc, zpetc_preview
 from flexdyn.feedforward.reference import RestToRest
 from flexdyn.feedforward.zeros import invariant_zeros, split_zeros
+from flexdyn.feedforward import statespace as SS
 
 
 def test_zpetc_output_is_the_zero_phase_filtered_reference():
@@ -25,7 +26,7 @@ def test_zpetc_output_is_the_zero_phase_filtered_reference():
     tau = np.clip(k / 150, 0, 1)
     y = tau**4 * (35 - 84 * tau + 70 * tau**2 - 20 * tau**3)
     u = zpetc(model=m, y_star=y)
-    out = m.realization().simulate(u)
+    out = SS.simulate(m.realization(), u)
     Nu = real_poly_from_roots([-1.3, np.exp(2.5j), np.exp(-2.5j)])
     filt = P.polymul(Nu, Nu[::-1]) / P.polyval(1.0, Nu) ** 2
     expect = np.concatenate([np.zeros(3), advance(y, poly=filt)])[: y.size]   # z^-nu delay
@@ -45,14 +46,14 @@ def test_zpetc_gain_explodes_for_slow_unstable_zeros(paper_gd):
 def _dcp_error(ss, ref, dt, pre):
     k0, k1 = -int(pre / dt), int((ref.duration + 0.5) / dt)
     u = stable_inversion_continuous(ss=ss, reference=ref, dt=dt, k_start=k0, k_stop=k1)
-    y = zoh(ss, dt=dt).realization().simulate(u)
+    y = SS.simulate(zoh(ss, dt=dt).realization(), u)
     return np.max(np.abs(y - ref.evaluate(np.arange(k0, k1) * dt)))
 
 
 def test_dcp_input_reproduces_the_reference_through_the_model(modal):
     """Interval-averaged DCP input, held: the model's output follows y_d with an O(T^2)
     error; the anti-causal tail starts 3 s early (e^{-5.25 * 3} ~ 1e-7)."""
-    ss = modal.state_space(n_modes=4, form="modal")
+    ss = modal.modal_model(n_modes=4, form="modal").statespace()
     ref = RestToRest(distance=0.5, duration=1.5, smoothness=3)
     e1 = _dcp_error(ss, ref, 0.005, 5.0)
     e2 = _dcp_error(ss, ref, 0.0025, 5.0)
@@ -61,21 +62,21 @@ def test_dcp_input_reproduces_the_reference_through_the_model(modal):
 
 
 def test_dcp_rejects_imaginary_zeros_and_eps_moves_them(modal):
-    ss = modal.state_space(n_modes=4, form="paper")
+    ss = modal.modal_model(n_modes=4, form="paper").statespace()
     ref = RestToRest(distance=0.5, duration=1.5, smoothness=3)
     with pytest.raises(InfeasibleError) as info:
         stable_inversion_continuous(ss=ss, reference=ref, dt=0.005, k_start=-10, k_stop=400)
     assert info.value.status == "zero-on-imaginary-axis"
     eps = choose_epsilon_continuous(ss=ss)
-    z = invariant_zeros(ss.with_feedthrough(ss.feedthrough + eps))
+    z = invariant_zeros(SS.with_feedthrough(ss, SS.feedthrough(ss) + eps))
     assert np.all(np.abs(z.real) > 1e-6 * np.abs(z))
     # flipping the sign of the small feedthrough of (25) turns the pair real
-    assert ss.feedthrough + eps < 0 < ss.feedthrough
-    assert abs(eps) < 2.5 * ss.feedthrough
+    assert SS.feedthrough(ss) + eps < 0 < SS.feedthrough(ss)
+    assert abs(eps) < 2.5 * SS.feedthrough(ss)
 
 
 def test_dcp_needs_a_smooth_enough_reference(modal):
-    ss = modal.state_space(n_modes=4, form="modal")        # relative degree 2
+    ss = modal.modal_model(n_modes=4, form="modal").statespace()        # relative degree 2
     ramp = RestToRest(distance=0.5, duration=1.5, kind="ramp")
     with pytest.raises(InputError):
         stable_inversion_continuous(ss=ss, reference=ramp, dt=0.005, k_start=-10, k_stop=400)

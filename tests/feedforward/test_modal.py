@@ -13,10 +13,11 @@ from flexdyn.analysis.frf import frequency_response
 from flexdyn.analysis.modes import mode_shapes
 from flexdyn.feedforward.convergence import frf_convergence
 from flexdyn.feedforward.timoshenko_modal import (frequency_equation, huang_parameters,
-                                                  modal_frequencies, modal_model, mode_shape,
+                                                  modal_frequencies, link_modes, mode_shape,
                                                   paper_offset, shape_function,
                                                   static_flexibility)
 from flexdyn.feedforward.zeros import invariant_zeros
+from flexdyn.feedforward import statespace as SS
 
 
 def test_frequencies_agree_with_transfer_matrix_in_both_regimes(link, stubby):
@@ -25,7 +26,7 @@ def test_frequencies_agree_with_transfer_matrix_in_both_regimes(link, stubby):
     ref = natural_frequencies(link.chain(), count=12).omega
     np.testing.assert_allclose(w, ref, rtol=1e-9, atol=0)
     # stubby link: most modes above the cutoff sqrt(kGA/rhoI) (eq. 21)
-    m = modal_model(link=stubby, n_modes=20)
+    m = link_modes(link=stubby, n_modes=20)
     assert (m.regime == 2).sum() >= 10 and (m.regime == 1).sum() >= 1
     ref = natural_frequencies(stubby.chain(), count=20).omega
     np.testing.assert_allclose(m.omega, ref, rtol=1e-9, atol=0)
@@ -60,7 +61,7 @@ def test_frequency_function_continuous_across_the_regime_switch(stubby):
 
 def test_mode_shapes_agree_with_transfer_matrix(link, stubby):
     for lk, modes in ((link, (1, 2, 4)), (stubby, (3, 12))):
-        m = modal_model(link=lk, n_modes=max(modes))
+        m = link_modes(link=lk, n_modes=max(modes))
         ref = mode_shapes(lk.chain(), modes=list(modes), points=41, normalize="max")
         for mode, r in zip(modes, ref):
             W, P = m.shapes(r.x, mode=mode)
@@ -71,7 +72,7 @@ def test_mode_shapes_agree_with_transfer_matrix(link, stubby):
 
 
 def test_mass_normalization_and_boundary_conditions(link):
-    m = modal_model(link=link, n_modes=3)
+    m = link_modes(link=link, n_modes=3)
     x, wq = np.polynomial.legendre.leggauss(80)
     z, wq = 0.5 * (x + 1) * link.length, 0.5 * wq * link.length
     for n in (1, 2, 3):
@@ -90,7 +91,7 @@ def test_mass_normalization_and_boundary_conditions(link):
 def test_green_identity_for_the_coefficients(link, stubby):
     """G*_2n = -omega_n^2 G_2n + Psi_n(0)/m_n (derived by integrating (13) by parts)."""
     for lk in (link, stubby):
-        m = modal_model(link=lk, n_modes=12)
+        m = link_modes(link=lk, n_modes=12)
         np.testing.assert_array_less(np.abs(m.green_residual), 1e-9)
 
 
@@ -144,9 +145,9 @@ def test_convergence_table_and_the_offset_of_the_printed_series(link):
 
 def test_state_space_and_structured_zeros(modal):
     for form in ("paper", "modal", "static"):
-        ss = modal.state_space(n_modes=4, form=form)
+        ss = modal.modal_model(n_modes=4, form=form).statespace()
         s = 1j * np.array([0.7, 5.0, 30.0, 90.0]) + 0.1
-        np.testing.assert_allclose(ss.evaluate(s), modal.transfer(s, n_modes=4, form=form),
+        np.testing.assert_allclose(SS.evaluate(ss, s), modal.transfer(s, n_modes=4, form=form),
                                    rtol=1e-11)
         zs = modal.zeros(n_modes=4, form=form)
         zg = invariant_zeros(ss)
@@ -154,8 +155,8 @@ def test_state_space_and_structured_zeros(modal):
         # match each structured zero to the nearest pencil zero
         d = np.abs(zs[:, None] - zg[None, :]).min(axis=1)
         assert np.all(d < 1e-8 * np.maximum(1.0, np.abs(zs)))
-        assert np.all(np.abs(ss.evaluate(zs[np.abs(zs) < 200] + 0j))
-                      < 1e-8 * np.abs(ss.evaluate(np.array([1j]))[0]))
+        assert np.all(np.abs(SS.evaluate(ss, zs[np.abs(zs) < 200] + 0j))
+                      < 1e-8 * np.abs(SS.evaluate(ss, np.array([1j]))[0]))
     # the printed (25) is biproper, the modal truncation has relative degree 2
     assert modal.zeros(n_modes=4, form="paper").size == 10
     assert modal.zeros(n_modes=4, form="modal").size == 8
@@ -184,7 +185,7 @@ def test_forcing_coefficients_of_a_mode_are_its_eigenvalue(link):
     give G = delta_mn and G* = -omega_n^2 delta_mn: orthogonality and L phi = -w^2 phi."""
     from flexdyn.feedforward.timoshenko_modal import _quadrature, forcing_coefficients
 
-    m = modal_model(link=link, n_modes=3)
+    m = link_modes(link=link, n_modes=3)
     rA, rI, EI, kGA = (link.mass_per_length, link.rotary_inertia_per_length, link.EI,
                        link.kGA)
     z, wq = _quadrature(link, float(m.omega[-1]))

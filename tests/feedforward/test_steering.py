@@ -14,6 +14,7 @@ from flexdyn.feedforward.inversion import stable_inversion_discrete
 from flexdyn.feedforward.steering import (choose_epsilon, design_steering,
                                           pre_action_length)
 from flexdyn.feedforward.zeros import split_zeros
+from flexdyn.feedforward import statespace as SS
 
 TS = 0.005
 
@@ -54,8 +55,8 @@ def test_exact_tracking_on_the_discrete_model():
     k = np.arange(-(d.pre_action_samples + 50), 500)
     y = _smooth(k, 200)
     u = d.feedforward(y)
-    out = m.realization().simulate(u)
-    g = m.realization().simulate(np.r_[1.0, np.zeros(k.size - 1)])
+    out = SS.simulate(m.realization(), u)
+    g = SS.simulate(m.realization(), np.r_[1.0, np.zeros(k.size - 1)])
     bound = np.sum(np.abs(g)) * d.truncation_bound(y)
     err = np.max(np.abs(out - y))
     assert err <= bound and err < 1e-7
@@ -100,12 +101,12 @@ def test_paper_design_against_the_oracle_and_on_the_model(paper_gd, reference):
     du = np.max(np.abs(u - u_si))
     assert 1e-3 * d.truncation_bound(y) < du <= d.truncation_bound(y)
     # exact tracking of y^ = y + eps u on G^_d, within the bound propagated through G^_d
-    out = d.model.realization().simulate(u)
-    g = d.model.realization().simulate(np.r_[1.0, np.zeros(k.size - 1)])
+    out = SS.simulate(d.model.realization(), u)
+    g = SS.simulate(d.model.realization(), np.r_[1.0, np.zeros(k.size - 1)])
     assert np.max(np.abs(out - y)) <= np.sum(np.abs(g)) * d.truncation_bound(y)
     assert np.max(np.abs(out - y)) < 2e-4 * reference.distance
     # the true output of G_d then differs from y* by eps u (27), small here
-    real = paper_gd.realization().simulate(u)
+    real = SS.simulate(paper_gd.realization(), u)
     np.testing.assert_allclose(real, out - eps * u, atol=1e-9)
     assert abs(eps) * np.max(np.abs(u)) < 1e-3 * reference.distance
 

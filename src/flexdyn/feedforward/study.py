@@ -129,6 +129,9 @@ class StudySettings:
         if form not in FORMS:
             raise InputError(f"must be one of {', '.join(FORMS)} (got {form!r})",
                              item="design", field="form")
+        if self.arm is not None and form == "paper":
+            raise InputError("form 'paper' is eq. (25) of the uniform link; an arm takes "
+                             "'modal' or 'static'", item="design", field="form")
         plant = self.plant or ("fe" if self.link is not None else "exact")
         if plant not in PLANTS or (self.arm is not None and plant != "exact"):
             raise InputError("must be 'fe' or 'exact' (an arm: 'exact')", item="plant",
