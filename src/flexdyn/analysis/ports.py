@@ -92,7 +92,7 @@ def input_port(chain, spec, *, what="input") -> Port:
     if not isinstance(spec, str):
         raise InputError(f"expected STATION:LOAD or joint[:K], got {spec!r}", item=what)
     if not _is_joint(spec):
-        frequency_response(chain, input=spec, output="0:" + _any_output(chain), s=np.array([1j]))
+        _check_station(chain, spec, what, inputs=True)
         return Port(spec=spec, terms=((spec, 1.0),))
     k = _joint_index(chain, spec, what)
     el = chain.elements[k]
@@ -102,8 +102,15 @@ def input_port(chain, spec, *, what="input") -> Port:
     return Port(spec=spec, terms=((f"{k + 1}:{couple}", 1.0), (f"{k}:{couple}", -1.0)), joint=k)
 
 
-def _any_output(chain):
-    return "w" if chain.kind.name == "planar_bending" else chain.kind.dofs[0]
+def _check_station(chain, spec, what, *, inputs):
+    from flexdyn.analysis.stations import INPUT_KINDS, QUANTITIES, parse_station_quantity
+
+    K = chain.kind
+    if K.name == "planar_bending":
+        allowed = INPUT_KINDS if inputs else QUANTITIES
+    else:
+        allowed = K.forces if inputs else K.dofs + K.forces
+    parse_station_quantity(spec, chain, allowed=allowed, what=what)
 
 
 def output_port(chain, spec, *, what="output") -> Port:
@@ -111,9 +118,7 @@ def output_port(chain, spec, *, what="output") -> Port:
     if not isinstance(spec, str):
         raise InputError(f"expected STATION:QUANTITY or joint[:K], got {spec!r}", item=what)
     if not _is_joint(spec):
-        frequency_response(chain, input="0:" + ("M" if chain.kind.name == "planar_bending"
-                                                 else chain.kind.forces[-1]),
-                           output=spec, s=np.array([1j]))
+        _check_station(chain, spec, what, inputs=False)
         return Port(spec=spec, terms=((spec, 1.0),))
     k = _joint_index(chain, spec, what)
     el = chain.elements[k]
