@@ -3,19 +3,23 @@
 import numpy as np
 
 from flexdyn.cases.wojdakowski import three_dof_chain, three_dof_modes, two_dof_free
-from flexdyn.slew import mck_dynamics, modal_model
+from flexdyn.slew import mck_dynamics, modal_transformation
 from flexdyn.slew.gimbal import DGM_CBAR, DGM_MBAR, DGM_V
 
 
 def test_three_dof_modal_values():
-    mm = three_dof_modes()
+    from flexdyn.cases.wojdakowski import THREE_DOF
+
+    mm, V = three_dof_modes()
+    M, C, K = THREE_DOF
+    Mbar, Kbar = V.T @ M @ V, V.T @ K @ V
     np.testing.assert_allclose(mm.omega, [0.4450, 1.2470, 1.8019], atol=5e-5)
-    np.testing.assert_allclose(np.diag(mm.Mbar), [9.2959, 1.8412, 2.8629], atol=5e-5)
-    np.testing.assert_allclose(mm.V[1], [1.8019, 0.4450, -1.2470], atol=5e-5)
+    np.testing.assert_allclose(np.diag(Mbar), [9.2959, 1.8412, 2.8629], atol=5e-5)
+    np.testing.assert_allclose(V[1], [1.8019, 0.4450, -1.2470], atol=5e-5)
     np.testing.assert_allclose(mm.zeta, mm.omega / 2, rtol=1e-12)  # corrected: zeta = omega/2
     assert mm.proportional
     # mode-3 modal equation coefficient 3.2470 (corrected, printed 1.5550)
-    assert abs(mm.Kbar[2, 2] / mm.Mbar[2, 2] - 3.2470) < 5e-5
+    assert abs(Kbar[2, 2] / Mbar[2, 2] - 3.2470) < 5e-5
 
 
 def test_three_dof_poles_corrected():
@@ -46,5 +50,5 @@ def test_dgm_modal_matrices():
     np.testing.assert_allclose(w, [1.0801, 1.2247], atol=5e-5)
     z = np.diag(DGM_CBAR)[2:] / (2 * np.sqrt(np.diag(DGM_CBAR)[2:] * np.diag(DGM_MBAR)[2:]))
     np.testing.assert_allclose(z, [0.5401, 0.6124], atol=5e-5)
-    mm = modal_model(M=M, C=K, K=K)
+    mm, _ = modal_transformation(M=M, C=K, K=K)
     assert mm.proportional

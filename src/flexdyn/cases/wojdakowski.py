@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flexdyn.slew.dynamics import (modal_model, modal_rigid_flex_dynamics,
+from flexdyn.slew.dynamics import (modal_rigid_flex_dynamics, modal_transformation,
                                    rigid_flex_dynamics)
 from flexdyn.slew.gimbal import (DGM_V, dgm_elastic, dgm_linearized,
                                  dgm_modal_fictitious_eliminated, modal_to_physical)
@@ -229,9 +229,9 @@ PROBLEMS = problem_names()
 
 # modal data of the 3-DOF chain (for tests against the thesis' eq. 3.4-3.6, corrected)
 def three_dof_modes():
-    """``ModalModel`` of the 3-DOF chain."""
+    """``(ModalResult, V)`` of the 3-DOF chain (thesis scaling of the mode shapes)."""
     M, C, K = THREE_DOF
-    return modal_model(M=M, C=C, K=K)
+    return modal_transformation(M=M, C=C, K=K)
 
 
 __all__ += ["three_dof_modes", "COMPUTED_TORQUE", "DEG", "DGM_V"]

@@ -6,8 +6,8 @@ and solution (:class:`~flexdyn.slew.solution.SlewSolution`) are kept apart, afte
 
 from flexdyn.slew.chain import ArmVerification, problem_from_chain
 from flexdyn.slew.dynamics import (LinearDynamics, NonlinearDynamics, mck_dynamics,
-                                   modal_dynamics, modal_model, modal_rigid_flex_dynamics,
-                                   rigid_flex_dynamics)
+                                   modal_dynamics, modal_rigid_flex_dynamics,
+                                   modal_transformation, rigid_flex_dynamics)
 from flexdyn.slew.problem import (LinearConstraint, NonlinearPathConstraint, Objective,
                                   SlewProblem, TimeSpec, VerificationPlant)
 from flexdyn.slew.solution import SlewSolution
@@ -16,7 +16,7 @@ from flexdyn.slew.verify import Verification, propagate, verify
 
 __all__ = [
     "problem_from_chain", "ArmVerification",
-    "LinearDynamics", "NonlinearDynamics", "mck_dynamics", "modal_dynamics", "modal_model",
+    "LinearDynamics", "NonlinearDynamics", "mck_dynamics", "modal_dynamics", "modal_transformation",
     "modal_rigid_flex_dynamics", "rigid_flex_dynamics",
     "LinearConstraint", "NonlinearPathConstraint", "Objective", "SlewProblem", "TimeSpec",
     "VerificationPlant", "SlewSolution", "Collocation", "solve", "Verification", "propagate",

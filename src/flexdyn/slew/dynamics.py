@@ -13,9 +13,10 @@ the verification:
 * ``deflection`` -- the name of the group measured for spillover (or ``None``);
 * ``linear`` -- ``(A, B)`` for linear dynamics, else ``None`` (exact propagation).
 
-The M-C-K helpers are deliberately small (first-order form and modal transformation of
-Wojdakowski 2015, Ch. II, eqs. 2.x and 4.17-4.23) so that they can later be replaced by
-``flexdyn.lumped``.
+The M-C-K helpers are small (first-order form and modal transformation of Wojdakowski
+2015, Ch. II, eqs. 2.x and 4.17-4.23); the modes come from :func:`flexdyn.lumped.modal_analysis`
+and a state-space model of a structure from :func:`flexdyn.analysis.modal_model`
+(:mod:`flexdyn.slew.chain`), so there is one modal-model type in flexdyn.
 """
 
 from __future__ import annotations
@@ -31,10 +32,9 @@ from flexdyn.errors import ModelError
 __all__ = [
     "LinearDynamics",
     "NonlinearDynamics",
-    "ModalModel",
     "as_matrix",
     "mck_dynamics",
-    "modal_model",
+    "modal_transformation",
     "modal_dynamics",
     "rigid_flex_dynamics",
     "modal_rigid_flex_dynamics",
@@ -310,37 +310,28 @@ def _flex_projector(M, K) -> np.ndarray:
     return np.eye(n) - Vr @ np.linalg.solve(Vr.T @ M @ Vr, Vr.T @ M)
 
 
-@dataclass(frozen=True, eq=False)
-class ModalModel:
-    r"""Undamped modal decomposition of an M-C-K system (Wojdakowski 2015, Ch. II B, E).
+def modal_transformation(*, M, C, K, normalize: str = "first"):
+    r"""Modal transformation ``x = V q`` of ``(M, C, K)`` (Wojdakowski 2015, Ch. II B, E).
 
-    ``x = V q``; :math:`\bar M = V^T M V`, :math:`\bar C = V^T C V`,
-    :math:`\bar K = V^T K V` (diagonal for proportional damping). ``V`` is scaled so that
-    the first entry of largest magnitude... of each column is 1 (the thesis' scaling,
-    eqs. 3.4 and 5.26); ``omega`` ascending, ``zeta = c̄/(2 sqrt(k̄ m̄))`` (0 for rigid modes).
+    The undamped modes come from :func:`flexdyn.lumped.modal_analysis` (mass-normalized,
+    ``omega`` ascending); ``normalize="first"`` rescales each column so that its first
+    entry of significant magnitude is 1 (the thesis' scaling, eqs. 3.4 and 5.26, which
+    the modal bounds of eqs. 4.28-4.31 refer to), ``"mass"`` keeps :math:`V^T M V = I`.
+
+    Returns
+    -------
+    modal : flexdyn.lumped.ModalResult
+        The modal analysis (omega, zeta, proportional, ...).
+    V : ndarray (n, n)
+        The scaled mode shapes; :math:`\bar M = V^T M V`, :math:`\bar C = V^T C V`,
+        :math:`\bar K = V^T K V`.
     """
+    from flexdyn.lumped import MCKSystem, modal_analysis
 
-    V: np.ndarray
-    Mbar: np.ndarray
-    Cbar: np.ndarray
-    Kbar: np.ndarray
-    omega: np.ndarray
-    zeta: np.ndarray
-    proportional: bool
-
-
-def modal_model(*, M, C, K, normalize: str = "first") -> ModalModel:
-    """Modal transformation of ``(M, C, K)``.
-
-    Parameters
-    ----------
-    normalize : {"first", "mass"}
-        ``"first"``: each mode shape scaled so its first nonzero entry is 1 (thesis);
-        ``"mass"``: :math:`V^T M V = I`.
-    """
     M, C, K, _ = _mck_check(M, C, K, np.zeros((np.shape(M)[0], 1)))
-    lam, V = scipy.linalg.eigh(0.5 * (K + K.T), 0.5 * (M + M.T))
-    lam = np.where(np.abs(lam) < 1e-12 * max(1.0, np.max(np.abs(lam))), 0.0, lam)
+    sys = MCKSystem(M=0.5 * (M + M.T), C=C, K=0.5 * (K + K.T), B=np.zeros((M.shape[0], 1)))
+    r = modal_analysis(sys, rigid_tol=1e-12)
+    V = r.modes.copy()
     if normalize == "first":
         for j in range(V.shape[1]):
             col = V[:, j]
@@ -348,17 +339,7 @@ def modal_model(*, M, C, K, normalize: str = "first") -> ModalModel:
             V[:, j] = col / col[k]
     elif normalize != "mass":
         raise ModelError("expected 'first' or 'mass'", item="modal", field="normalize")
-    Mbar = V.T @ M @ V
-    Cbar = V.T @ C @ V
-    Kbar = V.T @ K @ V
-    off = Cbar - np.diag(np.diag(Cbar))
-    proportional = bool(np.max(np.abs(off)) <= 1e-9 * max(1.0, np.max(np.abs(Cbar))))
-    mbar, kbar, cbar = np.diag(Mbar), np.diag(Kbar), np.diag(Cbar)
-    omega = np.sqrt(np.clip(kbar / mbar, 0.0, None))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        zeta = np.where(kbar > 0, cbar / (2.0 * np.sqrt(np.abs(kbar * mbar))), 0.0)
-    return ModalModel(V=V, Mbar=Mbar, Cbar=Cbar, Kbar=Kbar, omega=omega, zeta=zeta,
-                      proportional=proportional)
+    return r, V
 
 
 def modal_dynamics(*, M, C, K, B) -> LinearDynamics:
@@ -369,14 +350,14 @@ def modal_dynamics(*, M, C, K, B) -> LinearDynamics:
     (``V q``), ``v`` (``V qdot``), ``q``, ``qdot``.
     """
     M, C, K, B = _mck_check(M, C, K, B)
-    mm = modal_model(M=M, C=C, K=K)
+    _, V = modal_transformation(M=M, C=C, K=K)
     n = M.shape[0]
-    Minv = np.linalg.inv(mm.Mbar)
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ mm.Kbar, -Minv @ mm.Cbar]])
-    Bf = np.vstack([np.zeros((n, B.shape[1])), Minv @ mm.V.T @ B])
+    Minv = np.linalg.inv(V.T @ M @ V)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ (V.T @ K @ V), -Minv @ (V.T @ C @ V)]])
+    Bf = np.vstack([np.zeros((n, B.shape[1])), Minv @ V.T @ B])
     Z = np.zeros((n, n))
     I = np.eye(n)
-    groups = {"x": np.hstack([mm.V, Z]), "v": np.hstack([Z, mm.V]),
+    groups = {"x": np.hstack([V, Z]), "v": np.hstack([Z, V]),
               "q": np.hstack([I, Z]), "qdot": np.hstack([Z, I])}
     names = tuple(f"q{i + 1}" for i in range(n)) + tuple(f"qdot{i + 1}" for i in range(n))
     return LinearDynamics(A=A, B=Bf, state_names=names, groups=groups,
@@ -418,21 +399,21 @@ def modal_rigid_flex_dynamics(*, M, C, K, B) -> LinearDynamics:
     physical deflection ``x`` is the group ``V q``.
     """
     M, C, K, B = _mck_check(M, C, K, B)
-    mm = modal_model(M=M, C=C, K=K)
+    _, V = modal_transformation(M=M, C=C, K=K)
     n = M.shape[0]
     m = B.shape[1]
     Minv = np.linalg.inv(M)
-    Mbi = np.linalg.inv(mm.Mbar)
+    Mbi = np.linalg.inv(V.T @ M @ V)
     Z = np.zeros((n, n))
     I = np.eye(n)
     A = np.block([[Z, I, Z, Z], [Z, Z, Z, Z], [Z, Z, Z, I],
-                  [Z, Z, -Mbi @ mm.Kbar, -Mbi @ mm.Cbar]])
-    Bf = np.vstack([np.zeros((n, m)), Minv @ B, np.zeros((n, m)), Mbi @ mm.V.T @ B])
+                  [Z, Z, -Mbi @ (V.T @ K @ V), -Mbi @ (V.T @ C @ V)]])
+    Bf = np.vstack([np.zeros((n, m)), Minv @ B, np.zeros((n, m)), Mbi @ V.T @ B])
     E = np.eye(4 * n)
     V4 = np.zeros((n, 4 * n))
-    V4[:, 2 * n:3 * n] = mm.V
+    V4[:, 2 * n:3 * n] = V
     Vd = np.zeros((n, 4 * n))
-    Vd[:, 3 * n:] = mm.V
+    Vd[:, 3 * n:] = V
     groups = {"X": E[:n], "Xdot": E[n:2 * n], "q": E[2 * n:3 * n], "qdot": E[3 * n:],
               "x": V4, "xdot": Vd, "y": E[:n] + V4}
     names = (tuple(f"X{i + 1}" for i in range(n)) + tuple(f"Xdot{i + 1}" for i in range(n))
