@@ -282,16 +282,27 @@ def simulate_closed_loop(*, plant, x0, t_span, feedback, observer: LinearObserve
         The integrator failed (e.g. the state blew up: the control does not work from
         this initial condition).
     """
-    rhs_plant = plant.rhs if hasattr(plant, "rhs") else plant
-    if not callable(rhs_plant):
-        raise InputError("plant must be callable (t, x, u) or have .rhs", field="plant")
-    x0 = np.asarray(x0, dtype=float).ravel()
-    N = x0.size
+    rhs_plant, x0, law, xh0 = _check_loop(plant, x0, feedback, observer, xhat0)
     t0, tf = (float(v) for v in t_span)
     if not tf > t0:
         raise InputError("t_span must be increasing", field="t_span")
     if t_eval is None:
         t_eval = np.linspace(t0, tf, 2001)
+    inputs, rhs = _loop_functions(rhs_plant, x0.size, feedback, law, observer)
+    z0 = np.concatenate([x0, xh0])
+    sol = _integrate(rhs, (t0, tf), z0, t_eval=t_eval, rtol=rtol, atol=atol, method=method,
+                     max_step=max_step, blowup=blowup)
+    return _result(sol, inputs, law, x0.size, observer is not None, state_names, input_names,
+                   title)
+
+
+def _check_loop(plant, x0, feedback, observer, xhat0):
+    """``(rhs_plant, x0, law, xhat0)`` of the closed loop, with one-line input errors."""
+    rhs_plant = plant.rhs if hasattr(plant, "rhs") else plant
+    if not callable(rhs_plant):
+        raise InputError("plant must be callable (t, x, u) or have .rhs", field="plant")
+    x0 = np.asarray(x0, dtype=float).ravel()
+    N = x0.size
     law = feedback if isinstance(feedback, StateFeedback) else None
     if law is None and not callable(feedback):
         raise InputError("feedback must be a StateFeedback or a callable (t, x) -> u",
@@ -306,7 +317,12 @@ def simulate_closed_loop(*, plant, x0, t_span, feedback, observer: LinearObserve
         np.asarray(xhat0, float).ravel() if observer is not None else np.zeros(0))
     if xh0.size != nh:
         raise InputError(f"must have {nh} entries", field="xhat0")
+    return rhs_plant, x0, law, xh0
 
+
+def _loop_functions(rhs_plant, N, feedback, law, observer):
+    """``inputs(t, z) -> (u applied, u designed)`` and the loop's ``rhs(t, z)``
+    (``z = [x, x_hat]``)."""
     def inputs(t, z):
         x = z[:N]
         if law is None:
@@ -325,7 +341,11 @@ def simulate_closed_loop(*, plant, x0, t_span, feedback, observer: LinearObserve
         dxh = observer.rate(z[N:], u - law.u_eq, y)
         return np.concatenate([dx, dxh])
 
-    z0 = np.concatenate([x0, xh0])
+    return inputs, rhs
+
+
+def _integrate(rhs, t_span, z0, *, t_eval, rtol, atol, method, max_step, blowup):
+    """``solve_ivp`` with a divergence event; failures are :class:`ConvergenceError`."""
     bound = blowup * (1.0 + float(np.max(np.abs(z0))) if z0.size else 1.0)
 
     def diverged(t, z):
@@ -334,7 +354,7 @@ def simulate_closed_loop(*, plant, x0, t_span, feedback, observer: LinearObserve
     diverged.terminal = True
     with np.errstate(over="raise", invalid="raise"):
         try:
-            sol = solve_ivp(rhs, (t0, tf), z0, method=method, t_eval=t_eval, rtol=rtol,
+            sol = solve_ivp(rhs, t_span, z0, method=method, t_eval=t_eval, rtol=rtol,
                             atol=atol, dense_output=True, max_step=max_step,
                             events=diverged)
         except (FloatingPointError, np.linalg.LinAlgError) as exc:
@@ -349,6 +369,11 @@ def simulate_closed_loop(*, plant, x0, t_span, feedback, observer: LinearObserve
     if sol.status != 0:
         raise ConvergenceError(f"integration stopped at t = {sol.t[-1]:.6g}: {sol.message}",
                                advice="the state probably diverged; check the design")
+    return sol
+
+
+def _result(sol, inputs, law, N, observed, state_names, input_names, title):
+    """The :class:`ClosedLoopResult` of an integration (inputs re-evaluated at the samples)."""
     Z = sol.y.T
     U, UD = [], []
     for tk, zk in zip(sol.t, Z):
@@ -362,6 +387,6 @@ def simulate_closed_loop(*, plant, x0, t_span, feedback, observer: LinearObserve
     sn = tuple(state_names) if state_names else tuple(f"x{i + 1}" for i in range(N))
     m = U.shape[1]
     inn = tuple(input_names) if input_names else tuple(f"u{j + 1}" for j in range(m))
-    return ClosedLoopResult(t=sol.t, x=Z[:, :N], xhat=Z[:, N:] if observer is not None else None,
+    return ClosedLoopResult(t=sol.t, x=Z[:, :N], xhat=Z[:, N:] if observed else None,
                             u=U, u_design=UD, x_ref=xref, state_names=sn, input_names=inn,
                             title=title, _dense=sol.sol, _input_of=lambda tt, z: inputs(tt, z)[0])

@@ -17,7 +17,7 @@
     final: {rest: true, outputs: {hub: 1.0}}
     controls: {lower: [-50], upper: [50]}
     objective: {time: 1.0}
-    path_constraints:
+    path_constraints:                  # on: output, or elastic (minus the rigid-body part)
       - {on: output, name: deflection, lower: -0.002, upper: 0.002}
     verification: {window: 0.5}       # seconds of residual vibration after t_f
 
@@ -59,7 +59,7 @@ class EndSpec(_Strict):
 
 
 class ArmPathSpec(_Strict):
-    on: Literal["output"] = "output"
+    on: Literal["output", "elastic"] = "output"
     name: str
     lower: Num | None = None
     upper: Num | None = None

@@ -62,7 +62,7 @@ class ArmSlew:
         ``x = scale * z`` (design states ``x``, solver states ``z``).
     targets : dict
         ``name -> (lower, upper)`` at ``t_f``.
-    path : tuple of (name, lower, upper)
+    path : tuple of (name, lower, upper, on)
     window : float or None
         Residual-vibration window after ``t_f`` (s); default ``max(t_f, 10 T_1)``.
     damping : str
@@ -109,7 +109,7 @@ class ArmVerification:
         residual_energy, error_estimate}`` on the exact arm (SI units; energy in
         ``unit^2 s``).
     path : list of dict
-        ``{name, lower, upper, worst_exact, violation, violation_rel, design_peak}``.
+        ``{name, on, lower, upper, worst_exact, violation, violation_rel, design_peak}``.
     spillover : bool
         A path constraint broken on the exact arm beyond its error estimate.
     method : str
@@ -149,7 +149,8 @@ class ArmVerification:
                        f"{self.window:.4g} s) peak {o['residual_peak']:.3e}, rms "
                        f"{o['residual_rms']:.3e} (+/- {o['error_estimate']:.1e})")
         for p in self.path:
-            out.append(f"    path '{p['name']}' in [{p['lower']}, {p['upper']}]: exact arm "
+            what = p["name"] if p["on"] == "output" else f"elastic part of {p['name']}"
+            out.append(f"    path '{what}' in [{p['lower']}, {p['upper']}]: exact arm "
                        f"{p['worst_exact']:.6g} (violation {p['violation']:.3e}, rel "
                        f"{p['violation_rel']:.2e}); design model {p['design_peak']:.6g}")
         if self.spillover:
@@ -311,7 +312,8 @@ def problem_from_chain(chain, *, input, outputs, modes, controls, static_correct
     objective : dict, optional
         ``{time: 1.0, effort: 0.0}``.
     path_constraints : sequence of dict
-        ``{on: output, name: NAME, lower: .., upper: ..}``.
+        ``{on: output | elastic, name: NAME, lower: .., upper: ..}`` (``elastic``: the
+        output minus its rigid-body part, e.g. the tip deflection).
     time : dict, optional
         ``{guess, lower, upper}``; the default guess is the rigid-body bang-bang time.
     damping : {"neglect", "keep"}
@@ -329,7 +331,8 @@ def problem_from_chain(chain, *, input, outputs, modes, controls, static_correct
     >>> p.n_states, p.arm.design.rigid_body_modes
     (4, 1)
     """
-    from flexdyn.slew.problem import Objective, SlewProblem, TimeSpec, group_constraint
+    from flexdyn.slew.problem import (LinearConstraint, Objective, SlewProblem, TimeSpec,
+                                      group_constraint)
 
     if isinstance(modes, bool) or not isinstance(modes, (int, np.integer)) or modes < 1:
         raise InputError(f"must be a positive integer (got {modes!r})", item="dynamics",
@@ -354,18 +357,19 @@ def problem_from_chain(chain, *, input, outputs, modes, controls, static_correct
     restf, fin = _endpoint(final, "final", names)
     paths = []
     for i, pc in enumerate(path_constraints or ()):
-        if not isinstance(pc, dict) or pc.get("on", "output") != "output" or \
-                pc.get("name") not in names:
-            raise InputError(f"expected {{on: output, name: one of {', '.join(names)}, lower, "
-                             "upper}", item=f"path_constraints[{i}]", field="name")
+        if not isinstance(pc, dict) or pc.get("on", "output") not in ("output", "elastic") \
+                or pc.get("name") not in names:
+            raise InputError(f"expected {{on: output | elastic, name: one of "
+                             f"{', '.join(names)}, lower, upper}}",
+                             item=f"path_constraints[{i}]", field="name")
         lo_p, hi_p = _bounds({k: pc.get(k) for k in ("lower", "upper")},
                              item=f"path_constraints[{i}]", field="lower")
-        paths.append((pc["name"], lo_p, hi_p))
+        paths.append((pc["name"], lo_p, hi_p, pc.get("on", "output")))
     mm = _design_model(chain, input=input, model_outputs=model_outputs, modes=modes,
                        static_correction=static_correction, damping=damping)
     if static_correction:
         Dn = W @ mm.D
-        for pname, _, _ in paths:
+        for pname, _, _, _ in paths:
             if abs(Dn[names.index(pname), 0]) > 0:
                 raise InputError(f"output {pname!r} has a feedthrough with the static "
                                  "correction; path constraints are on states: use "
@@ -387,9 +391,21 @@ def problem_from_chain(chain, *, input, outputs, modes, controls, static_correct
         dx, *_ = np.linalg.lstsq(rows, tgt - start, rcond=None)
         b_r = np.linalg.norm(mm.B[mm.states("rigid_rate")], axis=1)
         dist = float(np.max(np.abs(dx))) if dx.size else 0.0
+        # a path bound limits the usable torque to about bound / (quasi-static gain)
+        u_eff = u_max
+        flex = mm.states("flexible")
+        if flex.size:
+            Af = mm.A[np.ix_(flex, flex)]
+            qs = -(W @ mm.C[:, flex]) @ np.linalg.solve(Af, mm.B[flex])   # per unit torque
+            for pname, a, b, _ in paths:
+                g = abs(float(qs[names.index(pname), 0]))
+                bound = min(abs(v) for v in (a, b) if np.isfinite(v)) \
+                    if (np.isfinite(a) or np.isfinite(b)) else np.inf
+                if g > 0 and np.isfinite(bound):
+                    u_eff = min(u_eff, bound / g)
         if dist > 0:
             span = dist
-            t_rigid = 2.0 * math.sqrt(dist / max(float(np.min(b_r)) * u_max, 1e-300))
+            t_rigid = 2.0 * math.sqrt(dist / max(float(np.min(b_r)) * u_eff, 1e-300))
     tspec = dict(time or {})
     guess = tspec.get("guess") or 1.05 * t_rigid
     scale = _scales(mm, u_max=u_max, t_guess=guess, rigid_span=span)
@@ -407,8 +423,14 @@ def problem_from_chain(chain, *, input, outputs, modes, controls, static_correct
         fcs.append(group_constraint(dyn, on="rest", lower=0.0, upper=0.0, name="final rest"))
     for k, (a, b) in fin.items():
         fcs.append(group_constraint(dyn, on=k, lower=a, upper=b, name=f"final {k}"))
-    path = [group_constraint(dyn, on=pn, lower=a, upper=b, name=f"path {pn}")
-            for pn, a, b in paths]
+    path = []
+    for pn, a, b, on in paths:    # scaled to [-1, 1]-sized numbers for the solver
+        sc = max(abs(v) for v in (a, b) if np.isfinite(v)) if np.isfinite(a) or np.isfinite(b) \
+            else 1.0
+        grp = pn if on == "output" else f"elastic:{pn}"
+        c = group_constraint(dyn, on=grp, lower=a, upper=b, name=f"path {grp}")
+        path.append(LinearConstraint(name=c.name, G=c.G / sc, lower=c.lower / sc,
+                                     upper=c.upper / sc))
     obj = dict(objective or {})
     arm = ArmSlew(chain=chain, input=input, outputs=named, model_outputs=tuple(model_outputs),
                   weights=W, design=mm, scale=scale, targets=fin, path=tuple(paths),
@@ -506,19 +528,20 @@ def verify_on_arm(solution, arm: ArmSlew) -> ArmVerification:
                       "residual_energy": float(np.sum(ye ** 2) * dt),
                       "error_estimate": float(np.max(E[t >= fr.t_ref, j]))}
     paths, spill = [], False
-    for pname, lo, hi in arm.path:
+    Yde = (arm.weights @ mm.C[:, mm.states("flexible")]) @ X[mm.states("flexible")]
+    for pname, lo, hi, on in arm.path:
         j = arm.names.index(pname)
-        y = Y[during, j]
+        y = Y[during, j] if on == "output" else Y[during, j] - Yr[j, during]
+        yd = Yd[j, during] if on == "output" else Yde[j, during]
         worst_hi = float(np.max(y))
         worst_lo = float(np.min(y))
         viol = max(worst_hi - hi, lo - worst_lo, 0.0)
         bound = max(abs(b) for b in (lo, hi) if np.isfinite(b))
         err = float(np.max(E[during, j]))
         worst = worst_hi if worst_hi - hi >= lo - worst_lo else worst_lo
-        paths.append({"name": pname, "lower": lo, "upper": hi, "worst_exact": worst,
-                      "violation": viol, "violation_rel": viol / bound,
-                      "error_estimate": err,
-                      "design_peak": float(np.max(np.abs(Yd[j, during])))})
+        paths.append({"name": pname, "on": on, "lower": lo, "upper": hi,
+                      "worst_exact": worst, "violation": viol, "violation_rel": viol / bound,
+                      "error_estimate": err, "design_peak": float(np.max(np.abs(yd)))})
         spill = spill or viol > max(3.0 * err, 1e-6 * bound)
     method = (f"exact transfer function and windowed inverse FFT up to {fr.omega_max:.4g} "
               f"rad/s, {t.size} samples, dt = {dt:.3g} s; error estimate per output")
