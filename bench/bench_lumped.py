@@ -23,7 +23,7 @@ def best(fn, repeat=3):
 def main() -> None:
     from flexdyn.control import butterworth_poles, controllability, place
     from flexdyn.control.simulate import StateFeedback, simulate_closed_loop
-    from flexdyn.lumped import MCKSystem, frf, impulse_response, modal_analysis
+    from flexdyn.lumped import MCKSystem, frf, impulse_matrix, modal_analysis
     from flexdyn.lumped.chains import planar_chain
 
     rows = []
@@ -35,8 +35,8 @@ def main() -> None:
     w = np.linspace(0.01, 2.0, 2000)
     rows.append(("frf, 2000 frequencies, non-proportional", 50, best(lambda: frf(s, omega=w))))
     t = np.linspace(0, 100, 2001)
-    rows.append(("impulse_response, expm stepping, 2001 times", 50,
-                 best(lambda: impulse_response(s, t=t))))
+    rows.append(("impulse_matrix, expm stepping, 2001 times", 50,
+                 best(lambda: impulse_matrix(s, t=t))))
     A = np.diag(np.ones(9), 1)
     A[-1] = np.linspace(-1, 1, 10)
     b = np.zeros(10)

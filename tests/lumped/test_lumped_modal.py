@@ -11,7 +11,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from flexdyn.errors import InputError, ModelError
-from flexdyn.lumped import (MCKSystem, caughey_residual, impulse_response, modal_analysis,
+from flexdyn.lumped import (MCKSystem, caughey_residual, impulse_matrix, modal_analysis,
                             modal_truncation)
 
 
@@ -144,7 +144,7 @@ def test_rigid_body_mode_free_free():
     assert r.to_json()["omega"][0] == 0.0
 
 
-def test_impulse_response_one_dof_closed_form():
+def test_impulse_matrix_one_dof_closed_form():
     m, k, c = 2.0, 8.0, 0.8
     s = MCKSystem(M=[[m]], K=[[k]], C=[[c]])
     t = np.linspace(0, 10, 201)
@@ -152,16 +152,16 @@ def test_impulse_response_one_dof_closed_form():
     z = c / (2 * np.sqrt(k * m))
     wd = wn * np.sqrt(1 - z**2)
     ref = np.exp(-z * wn * t) * np.sin(wd * t) / (m * wd)  # Gans Eq. 2.24a / m
-    assert_allclose(impulse_response(s, t=t)[:, 0, 0], ref, rtol=1e-10, atol=1e-14)
+    assert_allclose(impulse_matrix(s, t=t)[:, 0, 0], ref, rtol=1e-10, atol=1e-14)
 
 
-def test_impulse_response_modal_sum_equals_transition_matrix_and_python_control():
+def test_impulse_matrix_modal_sum_equals_transition_matrix_and_python_control():
     import control
 
     s = MCKSystem.from_chain(masses=[1, 1, 1, 1, 0.02], springs=[1, 1, 1, 1, 50],
                              dampers=[0.2, 0.2, 0.2, 0.2, 0])
     t = np.linspace(0, 20, 401)
-    h = impulse_response(s, t=t)  # non-proportional: expm path
+    h = impulse_matrix(s, t=t)  # non-proportional: expm path
     from flexdyn.lumped import to_statespace
 
     sys = to_statespace(s)
@@ -171,8 +171,8 @@ def test_impulse_response_modal_sum_equals_transition_matrix_and_python_control(
     p = MCKSystem.from_chain(masses=[1, 2, 1], springs=[3, 1, 2])
     p = p.with_damping(0.01 * p.K + 0.02 * p.M)
     r = modal_analysis(p)
-    h_modal = impulse_response(p, t=t, modal=r)
-    h_expm = impulse_response(p, t=t, modal=dataclasses.replace(r, proportional=False))
+    h_modal = impulse_matrix(p, t=t, modal=r)
+    h_expm = impulse_matrix(p, t=t, modal=dataclasses.replace(r, proportional=False))
     assert_allclose(h_modal, h_expm, atol=1e-11)
 
 

@@ -56,7 +56,7 @@ def load_study(path) -> dict:
     if not model.is_file():
         raise InputError(f"model file {data['model']!r} not found", source=source,
                          item="model")
-    return dict(data, model_path=str(model))
+    return dict(data, model_path=str(model.resolve()))
 
 
 def _eigenvalues(study, chain, source):

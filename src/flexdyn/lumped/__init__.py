@@ -24,7 +24,7 @@ from flexdyn.lumped.modal import (ModalResult, TruncatedModel, caughey_residual,
 from flexdyn.lumped.model_file import load_mck, mck_from_dict
 from flexdyn.lumped.motor import DCMotor
 from flexdyn.lumped.response import (FRFResult, Residues, frf, harmonic_response,
-                                     impulse_response, modal_impulse, receptance, residues)
+                                     impulse_matrix, modal_impulse, receptance, residues)
 from flexdyn.lumped.statespace import to_statespace
 
 _LAZY = {
@@ -37,7 +37,7 @@ _LAZY = {
 
 __all__ = ["MCKSystem", "chain_matrices", "ModalResult", "TruncatedModel", "caughey_residual",
            "modal_analysis", "modal_truncation", "load_mck", "mck_from_dict", "DCMotor",
-           "FRFResult", "Residues", "frf", "harmonic_response", "impulse_response",
+           "FRFResult", "Residues", "frf", "harmonic_response", "impulse_matrix",
            "modal_impulse", "receptance", "residues", "to_statespace", *_LAZY]
 
 

@@ -16,7 +16,7 @@ from flexdyn.lumped._checks import as_matrix, as_vector
 from flexdyn.lumped.mck import MCKSystem
 from flexdyn.lumped.modal import ModalResult, modal_analysis
 
-__all__ = ["receptance", "frf", "FRFResult", "Residues", "residues", "impulse_response",
+__all__ = ["receptance", "frf", "FRFResult", "Residues", "residues", "impulse_matrix",
            "harmonic_response", "modal_impulse"]
 
 
@@ -194,8 +194,10 @@ def modal_impulse(roots: tuple[complex, complex], *, t) -> np.ndarray:
     return h.real
 
 
-def impulse_response(system: MCKSystem, *, t, modal: ModalResult | None = None) -> np.ndarray:
-    """Displacements after a unit impulse in each input, :math:`u_j = \\delta(t)`.
+def impulse_matrix(system: MCKSystem, *, t, modal: ModalResult | None = None) -> np.ndarray:
+    """Displacements of every dof after a unit impulse in each input, :math:`u_j = \\delta(t)`
+    (the whole matrix on a time grid; one channel of a chain with an error estimate is
+    :func:`flexdyn.analysis.impulse.impulse_response`).
 
     Parameters
     ----------

@@ -7,7 +7,7 @@ import numpy as np
 
 from flexdyn.cases.gans.result import CaseResult
 from flexdyn.cases.gans.systems import eig_sorted
-from flexdyn.lumped import (MCKSystem, frf, harmonic_response, impulse_response,
+from flexdyn.lumped import (MCKSystem, frf, harmonic_response, impulse_matrix,
                             modal_analysis)
 from flexdyn.lumped.chains import planar_chain
 
@@ -56,7 +56,7 @@ def accelerometer_case() -> CaseResult:
     w = np.linspace(0.05, 2.5, 2500)
     sensor = frf(s02, omega=w, outputs=[[0, 0, 0, -1, 1]], output_names=["y5 - y4"], modal=r02)
     t = np.linspace(0, 60, 1201)
-    h = impulse_response(results[0.1][0], t=t, modal=results[0.1][1])[:, :, 0]
+    h = impulse_matrix(results[0.1][0], t=t, modal=results[0.1][1])[:, :, 0]
 
     def impulse_fig():
         from flexdyn.plotting.lumped import plot_time_histories
