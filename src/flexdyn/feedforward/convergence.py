@@ -105,7 +105,9 @@ def arm_convergence(*, arm, n_modes=(1, 2, 4, 8, 16), points: int = 400) -> Conv
 
     Columns ``modal`` (no static correction) and ``static``; band ``0.05 omega_1`` to
     midway between ``omega_4`` and ``omega_5`` (``+/- 1 %`` around each frequency left
-    out); errors relative to the largest ``|H|`` on the band.
+    out); errors relative to the largest ``|H|`` on the band. A damped chain is compared
+    on its undamped counterpart (the design models neglect damping; the truncation is
+    what this table measures).
     """
     from flexdyn.analysis.modal_model import modal_model
     from flexdyn.analysis.ports import input_port, open_chain, output_port, transfer
@@ -122,9 +124,9 @@ def arm_convergence(*, arm, n_modes=(1, 2, 4, 8, 16), points: int = 400) -> Conv
     for wn in w:
         keep &= np.abs(grid - wn) > 0.01 * wn
     grid = grid[keep]
-    ip = input_port(arm.chain, arm.input)
-    exact = transfer(open_chain(arm.chain, [ip]), input=ip,
-                     outputs=[output_port(arm.chain, arm.output)], s=1j * grid)[:, 0]
+    ip = input_port(base, arm.input)
+    exact = transfer(open_chain(base, [ip]), input=ip,
+                     outputs=[output_port(base, arm.output)], s=1j * grid)[:, 0]
     scale = float(np.max(np.abs(exact)))
     errors = {"modal": np.zeros(n_modes.size), "static": np.zeros(n_modes.size)}
     for i, n in enumerate(n_modes):

@@ -488,22 +488,23 @@ def _rigid_gains(meas):
     return 1.0 / float(R2[1, 0]), float(R2[0, 0] / R2[1, 0])
 
 
-def _pd_gains(kind, *, J, Leff, w1, dt, meas_d):
+def _pd_gains(kind, *, J, Leff, w1, dt, plant, outputs):
     """Rigid-body PD gains (``kp = J w_c^2``, ``kd = 2 zeta w_c J``, ``zeta = 0.7``), the
-    bandwidth ``w_c`` lowered from ``min(0.3 omega_1, 0.1 pi / T)`` by factors of 1.5 until
-    the sampled loop on the measurement model has a spectral radius below ``1 - 1e-4``
-    (the sampled derivative sees the quasi-static compliance of the modes above Nyquist;
-    the measurement model carries the plant's modal damping)."""
+    bandwidth ``w_c`` lowered from ``min(0.3 omega_1, 0.1 pi / T)`` by factors of 3 (at
+    most 14 times) until the sampled loop on the simulation plant is stable: the sampled
+    derivative sees the modes above the Nyquist frequency, which only their damping keeps
+    inside the unit circle."""
     from flexdyn.feedforward.feedback import pd_loop, spectral_radius
 
     scale = 1.0 if kind == "hub_pd" else 1.0 / Leff
     wc = min(0.3 * w1, 0.1 * math.pi / dt)
-    for _ in range(40):
+    for _ in range(14):
         loop = pd_loop(kind=kind, kp=J * wc * wc * scale, kd=2 * 0.7 * wc * J * scale, dt=dt)
-        if spectral_radius(plant=meas_d, loop=loop, outputs={"tip": 0, "hub": 1}) < 1.0:
-            break
-        wc /= 1.5
-    return loop.gains["kp"], loop.gains["kd"], wc
+        if spectral_radius(plant=plant, loop=loop, outputs=outputs) < 1.0:
+            return loop.gains["kp"], loop.gains["kd"], wc, True
+        wc /= 3.0
+    wc = min(0.3 * w1, 0.1 * math.pi / dt)
+    return J * wc * wc * scale, 2 * 0.7 * wc * J * scale, wc, False
 
 
 def _loops(s: StudySettings, meas, design, plant, outputs):
@@ -523,10 +524,11 @@ def _loops(s: StudySettings, meas, design, plant, outputs):
             if "kp" in spec and "kd" in spec:
                 loop = pd_loop(kind=kind, kp=spec["kp"], kd=spec["kd"], dt=dt)
             else:
-                kp, kd, wc = _pd_gains(kind, J=J, Leff=Leff, w1=w1, dt=dt, meas_d=meas_d)
+                kp, kd, wc, ok = _pd_gains(kind, J=J, Leff=Leff, w1=w1, dt=dt, plant=plant,
+                                           outputs=outputs)
                 loop = pd_loop(kind=kind, kp=kp, kd=kd, dt=dt, note=(
-                    f"rigid-body design: w_c = {wc:.4g} rad/s, zeta = 0.7, J = {J:.4g} "
-                    "kg m^2, stable on the measurement model"))
+                    f"rigid-body design: w_c = {wc:.4g} rad/s, zeta = 0.7, J = {J:.4g} kg m^2"
+                    + ("" if ok else "; no stable bandwidth found down to 3^-14 of it")))
         else:
             Phi, Gam, C, dd = meas_d.matrices()
             d0 = abs(s.reference.distance)
