@@ -89,6 +89,9 @@ class ModalModel:
         Per state: index into ``eigenvalues`` (``-1`` for the rigid-body states).
     source : str
         How the coefficients were obtained.
+    residual_s2 : ndarray (n_out, n_in) or None
+        ``s^2`` Taylor coefficient at ``s = 0`` of ``H - H_model`` (the modes left out, beyond
+        the static correction): :meth:`error_estimate`.
     """
 
     A: np.ndarray
@@ -110,6 +113,8 @@ class ModalModel:
     source: str = ""
     state_names: tuple = ()
     undamped: bool = False
+    residual_s2: np.ndarray | None = None
+    error_floor: float = 0.0
 
     # ------------------------------------------------------------ construction
     @classmethod
@@ -225,6 +230,24 @@ class ModalModel:
             out = out + self.C[:, sl][None] @ X
         return out
 
+    def error_estimate(self, omega) -> np.ndarray:
+        """Estimated ``|H - H_model|`` at ``omega`` (rad/s), shape ``(n, n_out, n_in)``.
+
+        With the static correction the modes left out contribute
+        ``sum_k P_k s^2 / (omega_k^2 (s^2 + omega_k^2))`` ~ ``residual_s2 s^2``, grown by the
+        first of them: ``|residual_s2| omega^2 / (1 - (omega / next_root)^2)``. Without the
+        static correction, ``|D_static|`` is the leading term and is not estimated here.
+        ``error_floor`` adds the rounding level of the contour integrals (``1e-10`` of the
+        largest ``|H|`` on the circle around ``s = 0``).
+        """
+        if self.residual_s2 is None:
+            raise InputError("this model has no residual estimate (built without the "
+                             "static correction)", item="error_estimate")
+        w = np.asarray(omega, dtype=float).reshape(-1)
+        grow = 1.0 / np.maximum(1.0 - (w / self.next_root) ** 2, 1e-300) \
+            if np.isfinite(self.next_root) else np.ones(w.size)
+        return np.abs(self.residual_s2)[None] * (w ** 2 * grow)[:, None, None] + self.error_floor
+
     def frd(self, omega):
         """python-control ``FRD`` of the model at ``omega`` (rad/s)."""
         import control
@@ -299,6 +322,12 @@ class ModalModel:
                  f"inputs: {', '.join(self.inputs)}; outputs: {', '.join(self.outputs)}"]
         for s, mu in zip(self.eigenvalues, self._mult()):
             lines.append(f"  s = {s.real:.10g} {s.imag:+.10g}j" + (f"  (x{mu})" if mu > 1 else ""))
+        if self.residual_s2 is not None and self.truncation > 0:
+            w = 0.5 * self.truncation
+            est = float(np.max(self.error_estimate([w])))
+            lines.append(f"estimated truncation error |H - H_model| at half the truncation "
+                         f"frequency ({w:.6g} rad/s): {est:.3e} (first mode left out at "
+                         f"{self.next_root:.6g} rad/s)")
         return "\n".join(lines)
 
     def to_dict(self) -> dict:
@@ -689,17 +718,24 @@ def modal_model(chain, *, inputs, outputs, modes=None, omega_max=None, region=No
                "exact frequency response")
     if not static_correction:
         return model
-    kept0 = _flexible_at_zero(model)
+    kept0, kept2 = _flexible_at_zero(model)
     D = np.real(a0) - kept0
-    return ModalModel(**{**model.__dict__, "D": D, "static_correction": True})
+    a2 = np.mean(H0 / (z0 ** 2)[:, None, None], axis=0)
+    return ModalModel(**{**model.__dict__, "D": D, "static_correction": True,
+                         "residual_s2": np.real(a2) - kept2,
+                         "error_floor": 1e-10 * float(np.max(np.abs(H0)))})
 
 
-def _flexible_at_zero(model: ModalModel) -> np.ndarray:
-    """``-C_f A_f^{-1} B_f``: the kept flexible blocks at ``s = 0``."""
-    out = np.zeros(model.D.shape)
+def _flexible_at_zero(model: ModalModel):
+    """Taylor coefficients of the kept flexible blocks at ``s = 0``: ``-C_f A_f^{-1} B_f``
+    (constant) and ``-C_f A_f^{-3} B_f`` (``s^2``)."""
+    out0 = np.zeros(model.D.shape)
+    out2 = np.zeros(model.D.shape)
     for sl in _block_slices(model.A):
         if model.state_roles[sl.start] != "flexible":
             continue
         a = model.A[sl, sl]
-        out -= model.C[:, sl] @ np.linalg.solve(a, model.B[sl])
-    return out
+        x1 = np.linalg.solve(a, model.B[sl])
+        out0 -= model.C[:, sl] @ x1
+        out2 -= model.C[:, sl] @ np.linalg.solve(a, np.linalg.solve(a, x1))
+    return out0, out2
