@@ -52,3 +52,20 @@ def test_dgm_modal_matrices():
     np.testing.assert_allclose(z, [0.5401, 0.6124], atol=5e-5)
     mm, _ = modal_transformation(M=M, C=K, K=K)
     assert mm.proportional
+
+
+def test_linear_dynamics_and_python_control_statespace_at_the_boundary():
+    import control
+
+    dyn = mck_dynamics(M=np.eye(2), C=np.zeros((2, 2)), K=np.array([[1.0, -1.0], [-1.0, 1.0]]),
+                       B=np.array([[1.0], [0.0]]))
+    sys = dyn.statespace(outputs=["x"])
+    assert sys.nstates == 4 and sys.output_labels == ["x[0]", "x[1]"]
+    back = type(dyn).from_statespace(sys)
+    np.testing.assert_array_equal(back.A, dyn.A)
+    np.testing.assert_array_equal(back.group("x[1]"), dyn.group("x")[[1]])
+    w = 0.7
+    np.testing.assert_allclose(np.asarray(sys(1j * w))[:, 0],
+                               dyn.group("x") @ np.linalg.solve(1j * w * np.eye(4) - dyn.A, dyn.B)[:, 0],
+                               rtol=1e-12)
+    assert isinstance(sys, control.StateSpace)

@@ -16,12 +16,19 @@ Modules (one concept each):
   Sylvester solutions of (26), steering along zeros, the perturbation (27);
 * :mod:`~flexdyn.feedforward.inversion` (discrete stable inversion, ZPETC),
   :mod:`~flexdyn.feedforward.dcp` (continuous stable inversion);
+* :mod:`~flexdyn.feedforward.models`, :mod:`~flexdyn.feedforward.plant`,
+  :mod:`~flexdyn.feedforward.feedback` -- design models of a link or any arm, the exact-arm
+  plant, feedback loops and their stability;
 * :mod:`~flexdyn.feedforward.reference`, :mod:`~flexdyn.feedforward.simulation`,
-  :mod:`~flexdyn.feedforward.metrics`, :mod:`~flexdyn.feedforward.study`,
+  :mod:`~flexdyn.feedforward.metrics`, :mod:`~flexdyn.feedforward.study` (``design``),
   :mod:`~flexdyn.feedforward.config`.
 """
 
 from flexdyn.feedforward.link import RotatingLink
+from flexdyn.feedforward.models import ArmPlant
+from flexdyn.feedforward.reference import RestToRest
+from flexdyn.feedforward.study import design, run_study
 from flexdyn.feedforward.timoshenko_modal import LinkModes, link_modes
 
-__all__ = ["RotatingLink", "LinkModes", "link_modes"]
+__all__ = ["RotatingLink", "LinkModes", "link_modes", "ArmPlant", "RestToRest", "design",
+           "run_study"]

@@ -46,7 +46,7 @@ from flexdyn.feedforward.steering import SteeringDesign, choose_epsilon, design_
 from flexdyn.feedforward.timoshenko_modal import FORMS
 from flexdyn.feedforward.zeros import split_zeros
 
-__all__ = ["METHODS", "StudySettings", "FeedforwardStudy", "run_study"]
+__all__ = ["METHODS", "StudySettings", "FeedforwardStudy", "run_study", "design"]
 
 #: Longest pre-action window (samples) that is simulated.
 MAX_PRE_SAMPLES = 20_000
@@ -630,3 +630,38 @@ def run_study(*, settings: StudySettings, source: str | None = None) -> Feedforw
                             runs=runs, metrics=tuple(metrics), loops=loops,
                             required_smoothness=d.required, plant_description=plant_text,
                             notes=tuple(notes))
+
+
+def design(*, plant, reference, input: str = "0:M", output: str = "right:w",
+           hub: str | None = None, **settings) -> FeedforwardStudy:
+    """The feed-forward study of ``plant``: the Python twin of ``flexdyn feedforward``.
+
+    Parameters
+    ----------
+    plant : Chain or RotatingLink
+        A model-file arm (any chain) or the paper's uniform link.
+    reference : RestToRest
+    input, output, hub : str
+        For a chain: the torque (station couple or ``joint[:K]``), the tracked output and
+        the collocated measurement (:class:`~flexdyn.feedforward.models.ArmPlant`).
+    **settings
+        Any other :class:`StudySettings` field (``n_modes``, ``sampling_time``, ``loops``,
+        ``methods``, ...).
+
+    Examples
+    --------
+    >>> from flexdyn.model import Beam, Chain, PointMass
+    >>> from flexdyn.feedforward import RestToRest, design
+    >>> arm = Chain([PointMass(mass=0.0, inertia=0.05), Beam(length=0.8, EI=30.0,
+    ...              mass_per_length=0.4, kelvin_voigt=1e-4), PointMass(mass=0.2)],
+    ...             left="pinned", right="free")
+    >>> st = design(plant=arm, input="1:M", reference=RestToRest(distance=0.3, duration=1.0),
+    ...             n_modes=2, sampling_time=0.002, methods=("steering", "feedback"),
+    ...             convergence_modes=(), settle=0.5)
+    >>> st.loops["hub_pd"]["stable"], st.rms_ratio() > 10
+    (True, True)
+    """
+    if isinstance(plant, RotatingLink):
+        return run_study(settings=StudySettings(link=plant, reference=reference, **settings))
+    arm = ArmPlant(chain=plant, input=input, output=output, hub=hub, name=plant.name)
+    return run_study(settings=StudySettings(arm=arm, reference=reference, **settings))

@@ -156,7 +156,7 @@ def input_shaping_3dof(*, kind: str = "ZV", y0=_Y0, yf=_YF, f_max: float = 1.5,
     from flexdyn.cases.wojdakowski import slew_model, three_dof_modes
 
     dyn = slew_model(modal=False)
-    mm = three_dof_modes()
+    mm, _ = three_dof_modes()
     A, ts = _convolve([shaper(kind, omega=w, zeta=z) for w, z in zip(mm.omega, mm.zeta)])
     delay = float(ts[-1])
     tbar = float(np.sum(A * ts))

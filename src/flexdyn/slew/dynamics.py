@@ -154,6 +154,31 @@ class LinearDynamics(_DynamicsBase):
             object.__setattr__(self, "_fn", ca.Function("f", [x, u], [xdot]))
         return self._fn
 
+    @classmethod
+    def from_statespace(cls, sys, **kw) -> "LinearDynamics":
+        """The states and inputs of a python-control ``StateSpace`` (its labels as names;
+        its outputs become groups ``y<i>`` or their labels). ``kw``: the other fields."""
+        A, B, C = (np.asarray(m, dtype=float) for m in (sys.A, sys.B, sys.C))
+        groups = dict(kw.pop("groups", {}))
+        labels = list(getattr(sys, "output_labels", [])) or [f"y{i + 1}" for i in range(C.shape[0])]
+        for i, name in enumerate(labels):
+            groups.setdefault(str(name), C[[i]])
+        kw.setdefault("state_names", tuple(getattr(sys, "state_labels", ())) or ())
+        kw.setdefault("control_names", tuple(getattr(sys, "input_labels", ())) or ())
+        return cls(A=A, B=B, groups=groups, **kw)
+
+    def statespace(self, *, outputs=None):
+        """A python-control ``StateSpace`` (outputs: the named groups, default every state)."""
+        import control
+
+        names = list(outputs) if outputs is not None else None
+        C = np.vstack([self.group(g) for g in names]) if names else np.eye(self.n_states)
+        out = [f"{g}[{i}]" if self.group(g).shape[0] > 1 else g for g in names
+               for i in range(self.group(g).shape[0])] if names else list(self.state_names)
+        return control.ss(self.A, self.B, C, np.zeros((C.shape[0], self.n_controls)),
+                          states=list(self.state_names), inputs=list(self.control_names),
+                          outputs=out)
+
     def step(self, h: float) -> tuple[np.ndarray, np.ndarray]:
         r"""Exact zero-order-hold discretization over a step ``h``.
 
