@@ -106,13 +106,21 @@ def start_server():
 
 
 class Client:
-    """A websocket client that waits with a time limit and keeps every message."""
+    """A websocket client that waits with a time limit.
+
+    Every message is kept in ``messages``; ``wait`` returns the first message not yet
+    returned (received earlier or arriving within ``timeout``) that ``pred`` accepts.
+    ``mark()`` forgets the unreturned ones (call it before an action whose answers the
+    test wants).
+    """
 
     def __init__(self, url, **kw):
         from websockets.sync.client import connect
 
-        self.ws = connect(url, open_timeout=20, max_size=2**25, **kw)
+        self._cm = connect(url, open_timeout=20, max_size=2**25, **kw)
+        self.ws = self._cm.__enter__()
         self.messages = []
+        self.backlog = []
 
     def send(self, **msg):
         self.ws.send(json.dumps(msg))
@@ -120,8 +128,14 @@ class Client:
     def send_raw(self, text):
         self.ws.send(text)
 
+    def mark(self):
+        self.backlog = []
+
     def wait(self, pred, timeout=60.0):
-        """The first new message with ``pred(msg)`` true (messages before it are kept)."""
+        for i, msg in enumerate(self.backlog):
+            if pred(msg):
+                del self.backlog[i]
+                return msg
         end = time.monotonic() + timeout
         while True:
             left = end - time.monotonic()
@@ -135,13 +149,18 @@ class Client:
             self.messages.append(msg)
             if pred(msg):
                 return msg
+            self.backlog.append(msg)
 
     def result(self, panel, timeout=60.0):
-        return self.wait(lambda m: m.get("type") in ("result", "panel-error")
-                         and m.get("panel") == panel, timeout)["data"]
+        """The next result of ``panel`` (a panel error fails with its message)."""
+        m = self.wait(lambda m: m.get("type") in ("result", "panel-error")
+                      and m.get("panel") == panel, timeout)
+        if m["type"] == "panel-error":
+            raise AssertionError(f"{panel}: {m['message']}")
+        return m["data"]
 
     def close(self):
-        self.ws.close()
+        self._cm.__exit__(None, None, None)
 
 
 @pytest.fixture

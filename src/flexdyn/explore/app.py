@@ -201,10 +201,11 @@ def _same_origin(ws) -> bool:
     return bool(host) and re.sub(r"^https?://", "", origin) == host
 
 
-def create_app(explorer: Explorer, *, allowed_hosts=None):
+def create_app(explorer: Explorer, *, allowed_hosts=None, on_ready=None):
     """The Starlette application serving ``explorer``.
 
-    ``allowed_hosts``: the ``Host`` names accepted (default: loopback names only).
+    ``allowed_hosts``: the ``Host`` names accepted (default: loopback names only);
+    ``on_ready()`` is called once the server accepts connections.
     """
     from starlette.applications import Starlette
     from starlette.middleware import Middleware
@@ -291,6 +292,8 @@ def create_app(explorer: Explorer, *, allowed_hosts=None):
 
     @asynccontextmanager
     async def lifespan(app):
+        if on_ready is not None:
+            on_ready()
         yield
         explorer.shutdown()
 

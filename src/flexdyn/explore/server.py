@@ -86,29 +86,34 @@ def serve(model, *, host: str | None = None, port: int = DEFAULT_PORT,
     out = out or sys.stdout
     state = ModelState.from_file(model)
     explorer = Explorer(state)
-    context()     # the forkserver with flexdyn's analyses loaded, before the first edit
     sock, bound = bind(host, port)
+    context()     # the forkserver with flexdyn's analyses loaded, before the first edit
     remote = not is_loopback(bound)
     if remote:
         print(f"flexdyn explore: warning: listening on {bound}, not on a loopback address: "
               "anyone who can reach this machine can use the explorer", file=sys.stderr)
-    allowed = ["*"] if remote else None
-    app = create_app(explorer, allowed_hosts=allowed)
     port = sock.getsockname()[1]
     shown = f"[{bound}]" if ":" in bound else bound
     url = f"http://{'127.0.0.1' if bound in ('0.0.0.0', '::') else shown}:{port}/"
+
+    def ready():   # uvicorn handles Ctrl-C from here on
+        print(f"flexdyn explore: {state.source} at {url} (Ctrl-C to stop)", file=out,
+              flush=True)
+        if open_browser:
+            import threading
+            import webbrowser
+
+            threading.Timer(0.3, webbrowser.open, args=(url,)).start()
+
+    app = create_app(explorer, allowed_hosts=["*"] if remote else None, on_ready=ready)
     config = uvicorn.Config(app, log_level="warning", ws_max_size=MAX_MESSAGE_BYTES,
                             lifespan="on", timeout_graceful_shutdown=3, access_log=False,
                             ws="auto")
     server = uvicorn.Server(config)
-    print(f"flexdyn explore: {state.source} at {url} (Ctrl-C to stop)", file=out, flush=True)
-    if open_browser:
-        import threading
-        import webbrowser
-
-        threading.Timer(0.5, webbrowser.open, args=(url,)).start()
     try:
         server.run(sockets=[sock])
+    except KeyboardInterrupt:   # Ctrl-C before uvicorn took over the signal
+        pass
     finally:
         explorer.shutdown()
         sock.close()

@@ -35,8 +35,11 @@ def context():
     """The multiprocessing context of the explorer's jobs (forkserver, this module preloaded)."""
     global _CONTEXT
     if _CONTEXT is None:
+        from multiprocessing import forkserver
+
         ctx = multiprocessing.get_context("forkserver")
         ctx.set_forkserver_preload([__name__])
+        forkserver.ensure_running()     # start it (and its imports) now, not at the first job
         _CONTEXT = ctx
     return _CONTEXT
 
