@@ -223,11 +223,16 @@ def test_save_upload_and_request_limits(start_server, connect, tmp_path):
 
     # websocket messages are size-limited; a page from another origin cannot connect
     big = json.dumps({"op": "edit", "path": "elements[0].k_rot", "value": "1" * MAX_MESSAGE_BYTES})
+    from websockets.exceptions import ConnectionClosed, InvalidStatus
+
     c.send_raw(big)
-    with pytest.raises(Exception):
-        c.wait(lambda m: False, timeout=5.0)
-    with pytest.raises(Exception):
+    with pytest.raises(ConnectionClosed) as closed:
+        c.wait(lambda m: False, timeout=10.0)
+    assert closed.value.rcvd.code == 1009          # "message too big"
+    with pytest.raises(InvalidStatus) as refused:
         connect(s.ws_url, origin="http://evil.example")
+    assert refused.value.response.status_code == 403
+    connect(s.ws_url, origin=s.url.rstrip("/")).wait(lambda m: m["type"] == "model")
     # DNS rebinding: a Host that is not this machine's loopback name is refused
     status, _, _ = _get(s.url, headers={"Host": "evil.example"})
     assert status == 400

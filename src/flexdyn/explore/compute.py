@@ -148,14 +148,23 @@ def frf(chain, *, input, output, omega=None, log=True, freqs=None):
         "resonances_hz": None if freqs is None else freqs.hz})
 
 
+#: the page's time responses aim at a plot's accuracy (1e-4 of the peak; ``flexdyn
+#: impulse`` aims at 1e-6), with at most 2^15 frequencies, so that they take a fraction
+#: of a second; the error estimate shown is the method's own
+RESPONSE_RTOL = 1e-4
+RESPONSE_MAX_FREQUENCIES = 2**15
+
+
 def response(chain, *, input, output, t_max, step=False, max_points=1500):
     """Impulse or step response by inverse FFT with its error estimate."""
     from flexdyn.analysis.impulse import impulse_response, step_response
 
     fn = step_response if step else impulse_response
-    r = fn(chain, input=input, output=output, t_max=float(t_max))
+    r = fn(chain, input=input, output=output, t_max=float(t_max), rtol=RESPONSE_RTOL,
+           n_max=RESPONSE_MAX_FREQUENCIES)
     k = max(1, r.t.size // max_points)
     return to_jsonable({"t": r.t[::k], "y": r.y[::k], "error_estimate": r.error_estimate,
+                        "peak": float(np.max(np.abs(r.y))), "rtol": RESPONSE_RTOL,
                         "kind": r.kind, "label": r.label, "units": r.units,
                         "unsafe": r.unsafe, "t_ref": r.t_ref})
 

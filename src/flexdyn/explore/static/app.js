@@ -344,7 +344,8 @@ function drawResponse(d) {
   Plotly.react("response-plot", [{ x: d.t, y: d.y, mode: "lines", line: { color: "#1f5fa8" } }],
     { margin: MARGIN, title: { text: `${d.kind} response ${d.label} [${d.units}]`, font: { size: 12 } },
       xaxis: { title: { text: "t [s]" } }, yaxis: { title: { text: d.label } } }, PLOT_CFG);
-  $("response-info").textContent = `error estimate ${d.error_estimate.toExponential(2)} (t ≥ ${fmt(d.t_ref, 3)} s)` +
+  $("response-info").textContent = `error estimate ${d.error_estimate.toExponential(2)} (t ≥ ${fmt(d.t_ref, 3)} s; ` +
+    `peak ${d.peak.toExponential(3)}; the page aims at ${d.rtol} of the peak, flexdyn impulse at 1e-6)` +
     (d.unsafe ? ` — UNSAFE: ${d.unsafe}` : "");
 }
 
