@@ -94,6 +94,9 @@ class Eigenvalues:
 
         return P.eigenvalue_map(self, **kw)
 
+    def _repr_html_(self) -> str:  # Jupyter: tables and inline figures
+        return __import__("flexdyn.notebook", fromlist=["repr_html"]).repr_html(self)
+
 
 def characteristic_function(chain, region):
     """``F(s) -> (phase, log|F|)`` for the chain, with the grouping scale fixed by ``region``."""

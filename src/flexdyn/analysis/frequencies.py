@@ -96,6 +96,9 @@ class NaturalFrequencies:
         lines.append(f"certified: {self.certificate}")
         return "\n".join(lines)
 
+    def _repr_html_(self) -> str:  # Jupyter: tables and inline figures
+        return __import__("flexdyn.notebook", fromlist=["repr_html"]).repr_html(self)
+
 
 def _low_bound(chain, r):
     """A frequency above zero and below the first nonzero one where the count is reliable."""

@@ -86,6 +86,9 @@ class FrequencyResponse:
 
         return {"bode": P.bode, "nyquist": P.nyquist, "popov": P.popov}[kind](self, **kw)
 
+    def _repr_html_(self) -> str:  # Jupyter: tables and inline figures
+        return __import__("flexdyn.notebook", fromlist=["repr_html"]).repr_html(self)
+
 
 def _units(inp, out):
     if (inp, out) in UNITS:

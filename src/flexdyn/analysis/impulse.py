@@ -96,6 +96,9 @@ class TimeResponse:
 
         return P.time_response(self, **kw)
 
+    def _repr_html_(self) -> str:  # Jupyter: tables and inline figures
+        return __import__("flexdyn.notebook", fromlist=["repr_html"]).repr_html(self)
+
 
 _PERIOD = 4.0      # the FFT period is this many times t_max
 _T_REF = 0.01      # error estimates hold for t >= _T_REF * t_max

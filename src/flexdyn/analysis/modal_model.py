@@ -118,6 +118,9 @@ class ModalModel:
             raise InputError(f"unknown model file type {path.suffix!r}; use .npz or .json",
                              item="FILE")
 
+    def _repr_html_(self) -> str:  # Jupyter: tables and inline figures
+        return __import__("flexdyn.notebook", fromlist=["repr_html"]).repr_html(self)
+
 
 def _undamped_counterpart(chain):
     from dataclasses import replace

@@ -125,6 +125,9 @@ class ModeShapes:
             return P.deformed_arm(self, **kw)
         return P.mode_shapes(self, **kw)
 
+    def _repr_html_(self) -> str:  # Jupyter: tables and inline figures
+        return __import__("flexdyn.notebook", fromlist=["repr_html"]).repr_html(self)
+
 
 def mode_shapes(chain, *, modes=None, count: int | None = None, points: int = 41,
                 normalize: str = "max", frequencies: NaturalFrequencies | None = None,

@@ -179,6 +179,9 @@ class Sweep:
             paths.append(od.target / "root_locus.png")
         return paths
 
+    def _repr_html_(self) -> str:  # Jupyter: tables and inline figures
+        return __import__("flexdyn.notebook", fromlist=["repr_html"]).repr_html(self)
+
 
 def run_sweep(model, *, path, values, region, workers=None, scheduler=None,
               progress=True) -> Sweep:

@@ -90,7 +90,11 @@ function buildTable(m) {
 function fieldRow(f, el) {
   const tr = document.createElement("tr"); tr.dataset.path = f.path;
   const prefix = el < 0 ? "boundary." : `elements[${el}].`;
-  const td1 = document.createElement("td"); td1.colSpan = 2; td1.textContent = f.path.startsWith(prefix) ? f.path.slice(prefix.length) : f.path;
+  const td1 = document.createElement("td"); td1.colSpan = 2; td1.title = f.path;
+  const rel = f.path.startsWith(prefix) ? f.path.slice(prefix.length) : f.path;
+  const cut = rel.lastIndexOf(".");
+  if (cut > 0) { const g = document.createElement("span"); g.className = "group"; g.textContent = rel.slice(0, cut + 1) + "\u200b"; td1.appendChild(g); }
+  td1.appendChild(document.createTextNode(rel.slice(cut + 1)));
   const td2 = document.createElement("td");
   const td3 = document.createElement("td");
   const td4 = document.createElement("td"); td4.className = "unit"; td4.textContent = f.unit;
@@ -322,8 +326,9 @@ function drawFrf(d) {
       yaxis2: { domain: [0, 0.34], title: { text: "phase [deg]" } } }, PLOT_CFG);
   // near an undamped resonance |H| is unbounded: frame the polar plots on the bulk of the curve
   const rx = robustRange(d.re), ry = robustRange(d.im), rp = robustRange(d.popov_y);
+  const real = d.im.every((v) => v === null || v === 0);
   Plotly.react("nyquist-plot", [{ x: d.re, y: d.im, mode: "lines", line: { color: "#1f5fa8" } }],
-    { margin: MARGIN, title: { text: "Nyquist (polar)", font: { size: 12 } },
+    { margin: MARGIN, title: { text: real ? "Nyquist (undamped: H is real)" : "Nyquist (polar)", font: { size: 12 } },
       xaxis: { title: { text: "Re H" }, range: rx, exponentformat: "power" },
       yaxis: { title: { text: "Im H" }, range: ry, exponentformat: "power" } }, PLOT_CFG);
   Plotly.react("popov-plot", [{ x: d.re, y: d.popov_y, mode: "lines", line: { color: "#2f7d4f" } }],
