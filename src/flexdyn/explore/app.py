@@ -53,7 +53,7 @@ class Explorer:
         self.last = {}                     # panel -> last message sent
         self.channels = {n: Channel(n, on_message=self._on_message)
                          for n in ("update", "search", "sweep")}
-        self.timings = []                  # (panel, seconds since the edit), for the bench
+        self.edit_time = None              # loop time the last edit or view change arrived
 
     # ------------------------------------------------------------------ outgoing
     def model_message(self) -> dict:
@@ -86,9 +86,12 @@ class Explorer:
         elapsed = loop.time() - channel.started
         if msg[0] == "result":
             _, panel, data = msg
-            out = {"type": "result", "panel": panel, "data": data, "job": job_id}
+            out = {"type": "result", "panel": panel, "data": data, "job": job_id,
+                   "server_seconds": elapsed}
+            if channel.name == "update" and self.edit_time is not None:
+                # server time from the edit's arrival to this result (bench/bench_explore.py)
+                out["server_seconds"] = loop.time() - self.edit_time
             self.last[panel] = out
-            self.timings.append((panel, elapsed))
             self._post(out)
         elif msg[0] == "error":
             _, panel, kind, text = msg
@@ -158,6 +161,8 @@ class Explorer:
             await self.send(ws, {"type": "bad-request", "message": str(exc)})
             return
         op = msg.op
+        if op in ("edit", "view"):
+            self.edit_time = asyncio.get_running_loop().time()
         try:
             if op == "edit":
                 self.state.edit(msg.path, msg.value)

@@ -69,12 +69,13 @@ def default_view(chain) -> dict:
 
 # the page's panels in the order they are computed after an edit
 def panels_for(chain) -> tuple:
-    """Panels computed after an edit. A damped or controlled chain has no undamped
+    """Panels computed after an edit, quickest first (the Bode plot is one batched
+    frequency response). A damped or controlled chain has no undamped
     frequencies: its table shows the certified eigenvalues in the model's region
     (``spectrum``), and its mode-shape panel the command line's message."""
     if chain.damped:
-        return ("spectrum", "frf", "modes", "response")
-    return ("frequencies", "frf", "modes", "response")
+        return ("frf", "spectrum", "modes", "response")
+    return ("frf", "frequencies", "modes", "response")
 
 
 def frequencies(chain, *, count):
@@ -144,8 +145,12 @@ def frf(chain, *, input, output, omega=None, log=True, freqs=None):
         "magnitude": np.where(ok, np.abs(h), np.nan),
         "phase_deg": np.where(ok, res.phase_deg, np.nan),
         "popov_y": np.where(ok, res.omega * h.imag, np.nan),
-        "label": res.label, "units": res.units,
-        "resonances_hz": None if freqs is None else freqs.hz})
+        "label": res.label, "units": res.units, "omega_spec": _spec(grid, log)})
+
+
+def _spec(grid, log):
+    """The grid as the command line's ``--omega MIN:MAX:POINTS``."""
+    return f"{grid[0]:.6g}:{grid[-1]:.6g}:{grid.size}" + (" --log" if log else "")
 
 
 #: the page's time responses aim at a plot's accuracy (1e-4 of the peak; ``flexdyn

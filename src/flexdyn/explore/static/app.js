@@ -219,7 +219,7 @@ function search(r) {
 function onResult(panel, d) {
   const box = $(({ eigen: "splane", spectrum: "frequencies" }[panel] || panel) + "-msg");
   if (box) box.textContent = "";
-  if (panel === "frequencies") { S.freqs = d; drawFrequencies(d); drawSplane(); }
+  if (panel === "frequencies") { S.freqs = d; drawFrequencies(d); drawSplane(); if (S.frf) drawFrf(S.frf); }
   else if (panel === "modes") { S.modes = d; drawModesSelector(d); }
   else if (panel === "frf") { S.frf = d; drawFrf(d); }
   else if (panel === "response") { S.response = d; drawResponse(d); }
@@ -314,7 +314,8 @@ function animate(ts) {
 
 function drawFrf(d) {
   const label = `${d.label} [${d.units}]`;
-  const shapes = (d.resonances_hz || []).map((f) => ({ type: "line", x0: f, x1: f, yref: "paper", y0: 0, y1: 1,
+  const res = (S.freqs && !(S.model && S.model.damped)) ? S.freqs.hz : [];
+  const shapes = res.map((f) => ({ type: "line", x0: f, x1: f, yref: "paper", y0: 0, y1: 1,
     line: { color: "#ccc", width: 1 } }));
   Plotly.react("bode-plot", [
     { x: d.hz, y: d.magnitude, mode: "lines", name: "|H|", line: { color: "#1f5fa8" } },
@@ -467,9 +468,8 @@ function updateCommands() {
     lines.push(`flexdyn frequencies ${M} --count ${v.count} --json`);
     lines.push(`flexdyn modes ${M} --mode ${(S.modes && S.modes.modes[S.modeIndex]) ? S.modes.modes[S.modeIndex].number : 1} --points ${v.points}`);
   }
-  let omega = v.frf.omega;
-  if (!omega && S.frf) omega = `${fmt(S.frf.omega[0], 6)}:${fmt(S.frf.omega[S.frf.omega.length - 1], 6)}:${S.frf.omega.length}`;
-  if (omega) lines.push(`flexdyn frf ${M} --input ${v.frf.input} --output ${v.frf.output} --omega ${omega}${v.frf.log ? " --log" : ""}`);
+  const omega = v.frf.omega ? v.frf.omega + (v.frf.log ? " --log" : "") : (S.frf ? S.frf.omega_spec : null);
+  if (omega) lines.push(`flexdyn frf ${M} --input ${v.frf.input} --output ${v.frf.output} --omega ${omega}`);
   lines.push(`flexdyn impulse ${M} --input ${v.response.input} --output ${v.response.output} --t-max ${v.response.t_max}${v.response.step ? " --step" : ""}`);
   const region = S.eigen ? S.eigen.region.map((x) => fmt(x, 8)).join(":") : ($("region").value || v.region);
   lines.push(`flexdyn eigenvalues ${M} --region ${region}`);
