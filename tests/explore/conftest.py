@@ -177,11 +177,26 @@ def connect():
 
 
 def cli_json(*args, cwd=ROOT):
-    """``flexdyn ARGS --json`` in a child process: (exit status, parsed stdout, stderr)."""
-    r = subprocess.run([sys.executable, "-m", "flexdyn", *map(str, args)], cwd=cwd,
-                       capture_output=True, text=True, timeout=300)
-    data = json.loads(r.stdout) if r.stdout.strip().startswith("{") else None
-    return r.returncode, data, r.stderr
+    """``flexdyn ARGS`` (the command line's ``main``, in this process, from ``cwd``):
+    (exit status, parsed JSON stdout or None, stderr)."""
+    import contextlib
+    import io
+
+    from flexdyn.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    old = os.getcwd()
+    os.chdir(cwd)
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                status = main([str(a) for a in args])
+            except SystemExit as exc:       # argparse usage errors
+                status = exc.code
+    finally:
+        os.chdir(old)
+    text = out.getvalue()
+    return status, (json.loads(text) if text.strip().startswith("{") else None), err.getvalue()
 
 
 # ---------------------------------------------------------------- Playwright

@@ -200,10 +200,9 @@ def test_save_the_model_and_load_it_back(page, start_server, tmp_path):
     assert status == 0
     _assert_frequencies_match(_table(page, "#frequencies"), ref)
 
-    # load it back into a fresh explorer of the original model
-    other = start_server(ARM)
-    page.goto(other.url)
-    expect(page.locator("#frequencies tbody tr")).to_have_count(8, timeout=TIMEOUT)
+    # back to the original mass, then load the saved file back into the page
+    mass.fill("10")
+    mass.press("Enter")
     expect(first).to_have_text(before, timeout=TIMEOUT)
     page.set_input_files("#open-file", str(saved))
     expect(page.locator("#model-source")).to_have_text("book_arm-explored.yaml",
