@@ -90,7 +90,8 @@ def tracking_metrics(*, result: LoopResult, method: str, threshold: float = 1e-3
         if active.size:
             t0 = result.t[active[0]]
             pre = float(max(0.0, -t0))
-    rms = float(np.sqrt(np.mean(e ** 2)))
+    with np.errstate(over="ignore", invalid="ignore"):
+        rms = float(np.sqrt(np.mean(e ** 2)))
     warn = []
     if not np.all(np.isfinite(e)):
         warn.append("the response is not finite")

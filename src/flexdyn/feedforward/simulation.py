@@ -103,12 +103,13 @@ def simulate_tracking(*, pulse, outputs: dict, y_ref, k_start: int, dt: float, u
     z = np.zeros(loop.Ac.shape[0])
     gr = g[1:, cols]                                    # (n - 1, p)
     Cc, Dc = loop.Cc[0], loop.Dc[0]
-    for k in range(n):
-        if k:
-            Y[k] = u[k - 1::-1] @ gr[:k]
-        dy = Y[k, mi] - R[k]
-        u[k] = u_ff[k] + Cc @ z + Dc @ dy
-        z = loop.Ac @ z + loop.Bc @ dy
+    with np.errstate(over="ignore", invalid="ignore"):     # an unstable loop diverges
+        for k in range(n):
+            if k:
+                Y[k] = u[k - 1::-1] @ gr[:k]
+            dy = Y[k, mi] - R[k]
+            u[k] = u_ff[k] + Cc @ z + Dc @ dy
+            z = loop.Ac @ z + loop.Bc @ dy
     return LoopResult(t=t, y=Y[:, names.index("tip")], y_ref=y_ref, u=u, u_ff=u_ff,
                       loop=loop.name,
                       measured={m: Y[:, i] for i, m in enumerate(names) if m != "tip"})
