@@ -50,9 +50,12 @@ def reference(link):
 @pytest.fixture(scope="session")
 def paper_study():
     """The paper's case as in examples/macchelli_link.yaml (smaller convergence table)."""
-    from flexdyn.cases.macchelli import macchelli_settings
+    from flexdyn.cases.macchelli import PAPER_PD, macchelli_settings
     from flexdyn.feedforward.study import run_study
 
+    # the paper's tip PD only (the example adds the hub PD, whose stable-gain search on the
+    # 100-element FE plant costs about 20 s)
     return run_study(settings=macchelli_settings(
         reading="printed", methods=("steering", "steering_zoh", "stable_inversion", "dcp",
-                                    "zpetc", "feedback"), convergence_modes=(2, 4, 8)))
+                                    "zpetc", "feedback"), convergence_modes=(2, 4, 8),
+        loops=(PAPER_PD,)))
