@@ -27,10 +27,15 @@ def test_bundled_example_end_to_end(tmp_path):
                        env=env, timeout=1200)
     assert r.returncode == 0, r.stderr
     runs = {(d["method"], d["feedback"]): d for d in json.loads(r.stdout)}
-    assert runs[("feedback", True)]["rms_error"] >= 10 * runs[("steering", True)]["rms_error"]
-    assert len(runs) == 11
+    assert runs[("feedback", "tip_pd")]["rms_error"] >= \
+        10 * runs[("steering", "tip_pd")]["rms_error"]
+    assert len(runs) == 5 * 3 + 2          # five feed-forwards open / hub PD / tip PD, two alone
+    # the finding on the paper's undamped link: neither sampled loop is stable (reported)
+    assert runs[("feedback", "tip_pd")]["stable"] is False
+    assert runs[("feedback", "hub_pd")]["stable"] is False
+    assert runs[("zpetc", None)]["usable"] is False
     report = (tmp_path / "ff" / "report.txt").read_text()
-    assert "RMS(PD alone) / RMS(steering + PD)" in report
+    assert "RMS(tip_pd alone) / RMS(steering + tip_pd)" in report and "UNSTABLE" in report
 
 
 def test_steel_reading_is_the_printed_one_on_a_faster_time_scale(paper_study):
@@ -39,10 +44,10 @@ def test_steel_reading_is_the_printed_one_on_a_faster_time_scale(paper_study):
     k = math.sqrt(1000.0)
     st = run_study(settings=macchelli_settings(
         reading="steel", reference=macchelli_reference(time_scale=1 / k),
-        sampling_time=0.005 / k, kp=0.55 * 1000, kd=0.001 * k, settle=2.0 / k,
-        methods=paper_study.settings.methods, convergence_modes=()))
+        sampling_time=0.005 / k, loops=({"kind": "tip_pd", "kp": 0.55 * 1000, "kd": 0.001 * k},),
+        settle=2.0 / k, methods=paper_study.settings.methods, convergence_modes=()))
     for m in paper_study.metrics:
-        s = st.metric(m.method, feedback=m.feedback)
+        s = st.metric(m.method, loop=m.loop)
         # the feed-forward carries rounding (~1e-8 relative for the discrete inverses, whose
         # polynomials have roots clustered near z = 1; ~3e-6 for DCP, whose 1/(D + eps)
         # ~ 5e5 cancels) and the errors are ~1e-3 of the motion
