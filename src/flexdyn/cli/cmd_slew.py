@@ -51,6 +51,8 @@ def _slew(args) -> int:
         _print_json(summary)
     else:
         print(_text_report(solution))
+        if solution.arm is not None:
+            print("\n".join(solution.arm.lines()))
     sys.stdout.flush()
     return 0 if solution.status.startswith("optimal") else 3
 

@@ -243,6 +243,10 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
         IPOPT failed for another reason.
     """
     method = method or Collocation()
+    if problem.arm is not None:      # a model-file arm: also verified on the exact arm
+        from flexdyn.slew.chain import solve_on_arm
+
+        return solve_on_arm(problem, method=method, warm_start=warm_start)
     check_consistency(problem)
     check_reachable(problem)
     check_time_bound(problem)
