@@ -3,14 +3,20 @@
 :class:`Collocation` holds the method's settings; :func:`solve` runs
 
 1. feasibility pre-checks (contradictory bounds, endpoint states outside path
-   constraints) that raise :class:`~flexdyn.errors.InfeasibleError` naming the
-   constraint;
-2. a solve on a uniform mesh (``intervals`` x Radau degree ``degree``);
+   constraints, targets outside the reachable subspace, a final-time bound below the
+   minimum-energy bound of :mod:`flexdyn.slew.reachability`) that raise
+   :class:`~flexdyn.errors.InfeasibleError` naming the constraint;
+2. a solve on a uniform mesh (``intervals`` x Radau degree ``degree``) spanning the
+   final-time guess (given, or derived from the problem), with the NLP scaled by the
+   problem's magnitudes;
 3. switch-time refinement (:mod:`flexdyn.slew.refine`) repeated until the control
    structure is stable, warm-started from the previous solve;
 4. mesh refinement where the propagated trajectory violates a path constraint
    between the nodes or the final-condition error exceeds ``verify_tol``;
 5. verification (:func:`flexdyn.slew.verify.verify`), always attached.
+
+A failed solve with a finite ``time.upper`` is re-solved without it: if the minimum
+time is above the bound, the error names the bound. Every budget is a count.
 """
 
 from __future__ import annotations
@@ -26,12 +32,14 @@ from flexdyn.slew.collocation import transcribe_and_solve as _collocation_solve
 from flexdyn.slew.arcs import convergence_check, refine_structure
 from flexdyn.slew.shooting import shoot_and_solve
 from flexdyn.slew.mesh import Mesh
-from flexdyn.slew.problem import SlewProblem
+from flexdyn.slew.problem import SlewProblem, TimeSpec
+from flexdyn.slew.reachability import (GUESS_FACTOR, check_reachable, problem_scaling,
+                                       time_estimate, time_lower_bound)
 from flexdyn.slew.refine import control_arcs, split_intervals, structure_mesh
 from flexdyn.slew.solution import SlewSolution
 from flexdyn.slew.verify import propagate, verify
 
-__all__ = ["Collocation", "solve", "check_consistency"]
+__all__ = ["Collocation", "solve", "check_consistency", "check_time_bound"]
 
 
 @dataclass(frozen=True)
@@ -62,21 +70,29 @@ class Collocation:
     tol : float
         IPOPT tolerance.
     max_iter : int
-        IPOPT iteration limit (first solve); ``refine_max_iter`` for refinement solves
-        (a refinement that does not converge is discarded).
+        IPOPT iteration limit (first solve); a refinement solve may take twice the
+        iterations of the most demanding solve so far, at least 60 and at most
+        ``refine_max_iter`` (one that does not converge is discarded and recorded). Budgets
+        are counts, never wall-clock time, so the answer does not depend on machine load.
     transcription : {"auto", "shooting", "collocation"}
         ``"auto"``: exact-discretization shooting (:mod:`flexdyn.slew.shooting`) for
         linear dynamics, Radau collocation otherwise.
     path_samples : tuple of float
         Shooting: fractions of each interval where path constraints are also imposed.
-    convergence_rounds, convergence_tol, convergence_budget : int, float, float
+    convergence_rounds, convergence_tol, convergence_max_intervals : int, float, int
         Shooting: interval-halving rounds of the convergence check
         (:func:`flexdyn.slew.arcs.convergence_check`), its stopping tolerance on the
-        relative change of ``t_f``, and the seconds within which up to three more
-        rounds may run.
+        relative change of ``t_f``, and the largest mesh on which up to three more
+        rounds may run (every budget is a count, never a wall-clock time, so that an
+        answer does not depend on the machine's load).
     optimal_tol : float
         Status ``"optimal"`` needs the last observed relative change of ``t_f`` below
         this; otherwise ``"optimal-unconverged"`` (the change is in ``convergence``).
+    scale : bool
+        Scale the NLP's variables and constraints by the problem's own magnitudes
+        (:func:`flexdyn.slew.reachability.problem_scaling`: the final-time guess, the
+        control bounds, the states of the minimum-energy transfer), so that a problem
+        and its nondimensional form are solved alike.
     """
 
     intervals: int = 60
@@ -98,7 +114,8 @@ class Collocation:
     convergence_rounds: int = 2
     convergence_tol: float = 1e-9
     optimal_tol: float = 1e-7
-    convergence_budget: float = 2.0
+    convergence_max_intervals: int = 1000
+    scale: bool = True
 
 
 def check_consistency(problem: SlewProblem) -> None:
@@ -141,20 +158,75 @@ def _guess_from(sol_raw):
     return guess
 
 
+def _discarded(label, mesh, exc):
+    """History entry of a refinement solve that failed (the previous solve is kept)."""
+    return {"step": f"{label} (discarded)", "intervals": mesh.n_intervals,
+            "phases": len(mesh.phases), "error": str(exc).split(";")[0]}
+
+
 def _history(raw, label):
-    return {"step": label, "intervals": int(raw.U.shape[1]), "degree": raw.tables.degree,
-            "phases": len(raw.mesh.phases), "t_final": raw.t_final, "objective": raw.objective,
-            "ipopt_status": raw.status, "iterations": raw.iterations,
-            "time": raw.solve_time}
+    entry = {"step": label, "intervals": int(raw.U.shape[1]), "degree": raw.tables.degree,
+             "phases": len(raw.mesh.phases), "t_final": raw.t_final,
+             "objective": raw.objective, "ipopt_status": raw.status,
+             "iterations": raw.iterations, "time": raw.solve_time}
+    if getattr(raw, "warnings", ()):
+        entry["warnings"] = list(raw.warnings)  # CasADi's, captured (never printed)
+    return entry
 
 
 def _time_guess(problem: SlewProblem) -> float:
+    """``time.guess``; else the fixed time; else :data:`~flexdyn.slew.reachability.GUESS_FACTOR`
+    x the minimum-energy time estimate (10 when there is none), within the time bounds."""
     if problem.time.guess is not None:
         return float(problem.time.guess)
     if problem.time.fixed:
         return float(problem.time.lower)
-    g = 10.0
+    est = time_estimate(problem)
+    g = 10.0 if est is None else GUESS_FACTOR * est
     return float(min(max(g, problem.time.lower), problem.time.upper))
+
+
+def check_time_bound(problem: SlewProblem) -> None:
+    """Raise :class:`InfeasibleError` naming the final-time bound when it is below a
+    proven lower bound on the minimum time (:func:`~flexdyn.slew.reachability.time_lower_bound`)."""
+    if not np.isfinite(problem.time.upper):
+        return
+    lb = time_lower_bound(problem)
+    if lb is None or problem.time.upper >= lb * (1 - 1e-6):
+        return
+    raise InfeasibleError(
+        f"problem '{problem.name}': {_time_bound_words(problem)} is below the minimum "
+        f"time: every control within the bounds needs t_f >= {_floor(lb)} "
+        f"(minimum-energy bound)", advice="raise time.upper or the control bounds")
+
+
+def _time_bound_words(problem: SlewProblem) -> str:
+    t = problem.time
+    return f"the fixed final time {t.upper:g}" if t.fixed else \
+        f"the final-time upper bound {t.upper:g}"
+
+
+def _floor(x: float, digits: int = 4) -> str:
+    """``x`` rounded down to ``digits`` significant digits (a bound stays a bound)."""
+    e = int(np.floor(np.log10(abs(x)))) - digits + 1
+    return f"{np.floor(x / 10.0 ** e) * 10.0 ** e:.{max(-e, 0)}f}"
+
+
+def _diagnose_time_bound(problem: SlewProblem, method, exc) -> None:
+    """After a failed solve with a finite ``time.upper``: solve without it; if the minimum
+    time exceeds the bound, raise an error naming the bound instead of ``exc``."""
+    if not np.isfinite(problem.time.upper):
+        return
+    free = problem.with_changes(time=TimeSpec(guess=problem.time.guess, lower=0.0))
+    try:
+        t_min = solve(free, method=method).t_final
+    except (ConvergenceError, InfeasibleError):
+        return
+    if t_min > problem.time.upper * (1 + 1e-9):
+        raise InfeasibleError(
+            f"problem '{problem.name}': {_time_bound_words(problem)} is below the minimum "
+            f"time {t_min:.6g} (solved without the bound)",
+            advice="raise time.upper or the control bounds") from exc
 
 
 def solve(problem: SlewProblem, *, method: Collocation | None = None,
@@ -164,7 +236,9 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
     Raises
     ------
     InfeasibleError
-        Contradictory constraints or no feasible trajectory (names the constraint).
+        Contradictory constraints or no feasible trajectory (names the constraint or
+        the time bound); status ``"uncontrollable"`` for a target the controls cannot
+        reach (names the coordinates).
     ConvergenceError
         IPOPT failed for another reason.
     """
@@ -174,108 +248,183 @@ def solve(problem: SlewProblem, *, method: Collocation | None = None,
 
         return solve_on_arm(problem, method=method, warm_start=warm_start)
     check_consistency(problem)
-    if problem.has_rate_bounds:
-        from flexdyn.slew.rates import augment_rates
-
-        t_start = _time.perf_counter()
-        sol = solve(augment_rates(problem), method=method, warm_start=warm_start)
-        sol.original = problem
-        sol.solve_time = _time.perf_counter() - t_start
-        return sol
-    transcribe_and_solve = _transcriber(problem, method)
-    shooting = transcribe_and_solve is not _collocation_solve
+    check_reachable(problem)
+    check_time_bound(problem)
     t0 = _time.perf_counter()
-    m = problem.n_controls
-    kw = dict(tol=method.tol, max_iter=method.max_iter, verbose=method.verbose)
-    history = []
-    if warm_start is not None:
-        mesh = warm_start.raw.mesh
-        raw = transcribe_and_solve(problem, mesh=mesh, degree=warm_start.raw.tables.degree,
-                                   guess=_guess_from(warm_start.raw), **kw)
-    else:
-        tg = _time_guess(problem)
-        mesh = Mesh.uniform(intervals=method.intervals, n_controls=m, t_final=tg)
-        raw = transcribe_and_solve(problem, mesh=mesh, degree=method.degree, **kw)
-    history.append(_history(raw, "uniform"))
-    refined = False
-    if method.refine and not problem.time.fixed:
+    try:
+        if problem.has_rate_bounds:
+            sol = _solve_rate_bounded(problem, method, warm_start)
+        else:
+            sol = _Run(problem, method, warm_start).solve()
+    except (ConvergenceError, InfeasibleError) as exc:
+        if warm_start is None:
+            _diagnose_time_bound(problem, method, exc)
+        raise
+    sol.solve_time = _time.perf_counter() - t0
+    return sol
+
+
+def _solve_rate_bounded(problem, method, warm_start) -> SlewSolution:
+    """Solve the augmented problem (:mod:`flexdyn.slew.rates`); the final-time guess comes
+    from the original problem (its control bounds), which the augmentation keeps only as
+    path constraints."""
+    from dataclasses import replace
+
+    from flexdyn.slew.rates import augment_rates
+
+    aug = augment_rates(problem)
+    if aug.time.guess is None and not aug.time.fixed:
+        aug = aug.with_changes(time=replace(aug.time, guess=_time_guess(problem)))
+    sol = _Run(aug, method, warm_start).solve()
+    sol.original = problem
+    return sol
+
+
+class _Run:
+    """One solve of a problem without rate bounds: the steps of :func:`solve` in order."""
+
+    def __init__(self, problem: SlewProblem, method: Collocation, warm_start=None):
+        self.problem, self.method, self.warm_start = problem, method, warm_start
+        self.nlp = _transcriber(problem, method)
+        self.shooting = self.nlp is not _collocation_solve
+        self.t_guess = warm_start.t_final if warm_start is not None else _time_guess(problem)
+        self.kw = dict(tol=method.tol, max_iter=method.max_iter, verbose=method.verbose)
+        if method.scale:
+            self.kw["scaling"] = problem_scaling(problem, self.t_guess)
+        self.history = []
+
+    @property
+    def refine_kw(self) -> dict:
+        """Solver options of a refinement solve: the iteration budget grows with the
+        hardest solve so far (2x its iterations, 60 to ``refine_max_iter``)."""
+        done = [h["iterations"] for h in self.history if h.get("iterations", -1) >= 0]
+        budget = min(self.method.refine_max_iter, max(60, 2 * max(done, default=20)))
+        return dict(self.kw, max_iter=budget)
+
+    def solve(self) -> SlewSolution:
+        problem, method = self.problem, self.method
+        raw = self.first_solve(self.warm_start)
+        refined = False
+        if method.refine and not problem.time.fixed:
+            raw = self.split_at_jumps(raw)
+            raw, refined = self.arc_structure(raw)
+        raw, design, solution, ver = self.refine_for_verification(raw)
+        convergence = None
+        if self.shooting and method.refine and method.convergence_rounds > 0:
+            raw, solution, ver, convergence = self.check_convergence(raw, design, refined,
+                                                                     solution, ver)
+        solution.verification = ver
+        solution.convergence = convergence
+        solution.status = self.status(ver, refined, convergence)
+        return solution
+
+    def first_solve(self, warm_start):
+        """A warm-started solve on the previous mesh, or one on a uniform mesh."""
+        problem, method = self.problem, self.method
+        if warm_start is not None:
+            raw = self.nlp(problem, mesh=warm_start.raw.mesh,
+                           degree=warm_start.raw.tables.degree,
+                           guess=_guess_from(warm_start.raw), **self.kw)
+        else:
+            mesh = Mesh.uniform(intervals=method.intervals, n_controls=problem.n_controls,
+                                t_final=self.t_guess)
+            raw = self.nlp(problem, mesh=mesh, degree=method.degree, **self.kw)
+        self.history.append(_history(raw, "uniform"))
+        return raw
+
+    def split_at_jumps(self, raw):
+        """Split the intervals at control jumps, ``jump_rounds`` times (before reading arcs)."""
+        method = self.method
         for rnd in range(method.jump_rounds):
-            bad = _jump_intervals(raw, problem)
+            bad = _jump_intervals(raw, self.problem)
             if not np.any(bad):
                 break
             mesh = split_intervals(raw.mesh, bad, parts=method.jump_split)
+            label = f"mesh refinement at control jumps {rnd + 1}"
             try:
-                raw = transcribe_and_solve(problem, mesh=mesh, degree=raw.tables.degree,
-                                           guess=_guess_from(raw), **kw)
-            except (ConvergenceError, InfeasibleError):
+                raw = self.nlp(self.problem, mesh=mesh, degree=raw.tables.degree,
+                               guess=_guess_from(raw), **self.kw)
+            except (ConvergenceError, InfeasibleError) as exc:
+                self.history.append(_discarded(label, mesh, exc))
                 break
-            history.append(_history(raw, f"mesh refinement at control jumps {rnd + 1}"))
+            self.history.append(_history(raw, label))
+        return raw
+
+    def arc_structure(self, raw):
+        """Switch-time (arc-structure) refinement; returns ``(raw, refined)``."""
+        method = self.method
         nref = method.refine_intervals or method.intervals
-        if shooting:
-            raw, refined = refine_structure(
-                problem, raw=raw, solve_nlp=transcribe_and_solve, guess_from=_guess_from,
-                history=history, record=_history, rounds=method.max_rounds, intervals=nref,
-                kw=dict(kw, max_iter=method.refine_max_iter,
-                        wall_time=max(1.0, 1.5 * max(h["time"] for h in history))))
-        else:
-            raw, refined = _collocation_structure(problem, raw, method, transcribe_and_solve,
-                                                  history, kw, nref)
-    solution = SlewSolution(raw=raw, history=history)
-    ver = verify(solution)
-    # mesh refinement for path violations between nodes / final-condition error; path
-    # bounds are backed off by twice the measured violation (the verification always
-    # uses the original bounds)
-    design = problem
-    for rnd in range(method.mesh_rounds):
-        if ver.final_error_rel <= method.verify_tol and ver.path_violation_rel <= method.verify_tol:
-            break
-        bad = _bad_intervals(solution, tol=method.verify_tol)
-        if ver.final_error_rel > method.verify_tol or not np.any(bad):
-            bad[:] = True
-        else:
-            design = _backed_off(design, problem, solution)
-        mesh = split_intervals(raw.mesh, bad, parts=2)
-        try:
-            raw_new = transcribe_and_solve(design, mesh=mesh, degree=raw.tables.degree,
-                                           guess=_guess_from(raw),
-                                           **dict(kw, max_iter=method.refine_max_iter,
-                                                        wall_time=_budget(history)))
-        except (ConvergenceError, InfeasibleError):
-            break
-        raw_new.problem = problem
-        history.append(_history(raw_new, f"mesh refinement {rnd + 1}"))
-        raw = raw_new
-        solution = SlewSolution(raw=raw, history=history)
+        if self.shooting:
+            return refine_structure(
+                self.problem, raw=raw, solve_nlp=self.nlp, guess_from=_guess_from,
+                history=self.history, record=_history, rounds=method.max_rounds,
+                intervals=nref, kw=self.refine_kw)
+        return _collocation_structure(self.problem, raw, method, self.nlp, self.history,
+                                      self.refine_kw, nref)
+
+    def refine_for_verification(self, raw):
+        """Mesh refinement for path violations between nodes / final-condition error.
+
+        Path bounds are backed off by twice the measured violation (the verification
+        always uses the original bounds). Returns ``(raw, design, solution, ver)``.
+        """
+        problem, method = self.problem, self.method
+        tol = method.verify_tol
+        solution = SlewSolution(raw=raw, history=self.history)
         ver = verify(solution)
-    convergence = None
-    if shooting and method.refine and method.convergence_rounds > 0:
+        design = problem
+        for rnd in range(method.mesh_rounds):
+            if ver.final_error_rel <= tol and ver.path_violation_rel <= tol:
+                break
+            bad = _bad_intervals(solution, tol=tol)
+            if ver.final_error_rel > tol or not np.any(bad):
+                bad[:] = True
+            else:
+                design = _backed_off(design, problem, solution)
+            mesh = split_intervals(raw.mesh, bad, parts=2)
+            try:
+                raw_new = self.nlp(design, mesh=mesh, degree=raw.tables.degree,
+                                   guess=_guess_from(raw), **self.refine_kw)
+            except (ConvergenceError, InfeasibleError) as exc:
+                self.history.append(_discarded(f"mesh refinement {rnd + 1}", mesh, exc))
+                break
+            raw_new.problem = problem
+            self.history.append(_history(raw_new, f"mesh refinement {rnd + 1}"))
+            raw = raw_new
+            solution = SlewSolution(raw=raw, history=self.history)
+            ver = verify(solution)
+        return raw, design, solution, ver
+
+    def check_convergence(self, raw, design, refined, solution, ver):
+        """Interval halving (:func:`~flexdyn.slew.arcs.convergence_check`); the finer
+        solve is kept when it verifies (or the coarser one did not)."""
+        problem, method = self.problem, self.method
         raw_c, convergence = convergence_check(
-            design, raw=raw, solve_nlp=transcribe_and_solve, guess_from=_guess_from,
-            history=history, record=_history,
+            design, raw=raw, solve_nlp=self.nlp, guess_from=_guess_from,
+            history=self.history, record=_history,
             rounds=method.convergence_rounds if refined else 1,
             tol=method.convergence_tol,
             where=None if refined else (lambda r: _jump_intervals(r, problem)),
             extra_rounds=3 if refined else method.convergence_rounds - 1,
-            budget=method.convergence_budget,
-            kw=dict(kw, max_iter=method.refine_max_iter, wall_time=_budget(history)))
+            max_intervals=method.convergence_max_intervals, kw=self.refine_kw)
         raw_c.problem = problem
-        sol_c = SlewSolution(raw=raw_c, history=history)
+        sol_c = SlewSolution(raw=raw_c, history=self.history)
         ver_c = verify(sol_c)
-        if ver_c.passed(max(method.verify_tol, 1e-6)) or not ver.passed(max(method.verify_tol, 1e-6)):
-            raw, solution, ver = raw_c, sol_c, ver_c
-    solution.verification = ver
-    solution.convergence = convergence
-    ok = ver.passed(max(method.verify_tol, 1e-6))
-    if not ok:
-        solution.status = "verification-failed"
-    elif not (refined or problem.time.fixed or not method.refine):
-        solution.status = "optimal-unrefined"
-    elif convergence is not None and convergence["change_rel"] > method.optimal_tol:
-        solution.status = "optimal-unconverged"
-    else:
-        solution.status = "optimal"
-    solution.solve_time = _time.perf_counter() - t0
-    return solution
+        tol = max(method.verify_tol, 1e-6)
+        if ver_c.passed(tol) or not ver.passed(tol):
+            return raw_c, sol_c, ver_c, convergence
+        return raw, solution, ver, convergence
+
+    def status(self, ver, refined, convergence) -> str:
+        """``verification-failed``, ``optimal-unrefined``, ``optimal-unconverged`` or ``optimal``."""
+        method = self.method
+        if not ver.passed(max(method.verify_tol, 1e-6)):
+            return "verification-failed"
+        if not (refined or self.problem.time.fixed or not method.refine):
+            return "optimal-unrefined"
+        if convergence is not None and convergence["change_rel"] > method.optimal_tol:
+            return "optimal-unconverged"
+        return "optimal"
 
 
 def _transcriber(problem: SlewProblem, method: Collocation):
@@ -318,10 +467,9 @@ def _collocation_structure(problem, raw, method, transcribe_and_solve, history, 
         signature = sig
         try:
             raw_new = transcribe_and_solve(problem, mesh=new_mesh, degree=method.refine_degree,
-                                           guess=_guess_from(raw),
-                                           **dict(kw, max_iter=method.refine_max_iter,
-                                                    wall_time=_budget(history)))
-        except (ConvergenceError, InfeasibleError):
+                                           guess=_guess_from(raw), **kw)
+        except (ConvergenceError, InfeasibleError) as exc:
+            history.append(_discarded(f"switch-time refinement {rnd + 1}", new_mesh, exc))
             break
         history.append(_history(raw_new, f"switch-time refinement {rnd + 1}"))
         raw = raw_new
@@ -336,11 +484,6 @@ def _collocation_structure(problem, raw, method, transcribe_and_solve, history, 
         refined = False
 
     return raw, refined
-
-
-def _budget(history) -> float:
-    """Wall-time limit of a refinement solve: 5x the slowest solve so far, at least 2 s."""
-    return max(2.0, 5.0 * max(h["time"] for h in history))
 
 
 def _backed_off(design: SlewProblem, original: SlewProblem, solution) -> SlewProblem:
