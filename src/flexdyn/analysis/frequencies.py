@@ -122,6 +122,9 @@ class NaturalFrequencies:
         lines.append(f"certified: {self.certificate}{note}")
         return "\n".join(lines)
 
+    def _repr_html_(self) -> str:  # Jupyter: tables and inline figures
+        return __import__("flexdyn.notebook", fromlist=["repr_html"]).repr_html(self)
+
 
 def _counter(prog):
     state = {"n": 0}

@@ -1,7 +1,7 @@
 """Wojdakowski (2015), *Rapid slewing of flexible space structures*: models and P1-P12.
 
 Sources: the thesis (``shared/seeds/wojdakowski-2015-rapid-slewing.txt``) and the
-digest ``shared/reference/wojdakowski-cases.md`` whose corrections are used: the
+corrections listed in docs/slew.md ("Thesis values and corrections"): the
 12-state rows of eq. 4.16 (printed A lost rows), pole -0.0990 +- 0.4339i, mode-3
 coefficient 3.2470, P11's final state ``V^-1 [0, 40, 0, 40] deg`` (printed ``V^T``),
 and the DGM rate bound applied to the physical link rates ``V q_dot`` (the printed
@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flexdyn.slew.dynamics import (modal_model, modal_rigid_flex_dynamics,
+from flexdyn.slew.dynamics import (modal_rigid_flex_dynamics, modal_transformation,
                                    rigid_flex_dynamics)
 from flexdyn.slew.gimbal import (DGM_V, dgm_elastic, dgm_linearized,
                                  dgm_modal_fictitious_eliminated, modal_to_physical)
@@ -75,7 +75,7 @@ CONSERVATIVE_Q_BOUNDS = np.array([0.0323, 0.0725, 0.0582])
 
 @dataclass(frozen=True)
 class ThesisValue:
-    """A value of the thesis' Table 1/2 (as corrected in wojdakowski-cases.md)."""
+    """A value of the thesis' Table 1/2 (as corrected in docs/slew.md)."""
 
     t_final: float
     note: str = ""
@@ -229,9 +229,9 @@ PROBLEMS = problem_names()
 
 # modal data of the 3-DOF chain (for tests against the thesis' eq. 3.4-3.6, corrected)
 def three_dof_modes():
-    """``ModalModel`` of the 3-DOF chain."""
+    """``(ModalResult, V)`` of the 3-DOF chain (thesis scaling of the mode shapes)."""
     M, C, K = THREE_DOF
-    return modal_model(M=M, C=C, K=K)
+    return modal_transformation(M=M, C=C, K=K)
 
 
 __all__ += ["three_dof_modes", "COMPUTED_TORQUE", "DEG", "DGM_V"]
