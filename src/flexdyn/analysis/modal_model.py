@@ -470,24 +470,8 @@ def _block_slices(A):
 
 
 def _undamped_counterpart(chain):
-    from dataclasses import replace
-
-    from flexdyn.model.elements import Beam, GroundSpring, TimoshenkoBeam
-    from flexdyn.model.joints import Controller, Joint
-
-    els = []
-    for el in chain.elements:
-        if isinstance(el, (Beam, TimoshenkoBeam)) and el.damped:
-            el = replace(el, kelvin_voigt=0.0, damping_per_length=0.0)
-        elif isinstance(el, GroundSpring) and el.damped:
-            el = replace(el, c=0.0, c_rot=0.0) if (el.k or el.k_rot) else None
-        elif isinstance(el, Joint) and el.damped:
-            kp = float(np.polyval(el.controller.num, 0.0) / np.polyval(el.controller.den, 0.0)) \
-                if np.polyval(el.controller.den, 0.0) != 0 else 1e12
-            el = replace(el, controller=Controller.pid(kp=max(kp, 0.0)))
-        if el is not None:
-            els.append(el)
-    return chain.with_elements(els)
+    """The chain without damping (each element's own :meth:`undamped`)."""
+    return chain.undamped()
 
 
 @dataclass(frozen=True)

@@ -50,9 +50,7 @@ class Port:
 
 
 def _joints(chain):
-    from flexdyn.model.joints import Joint
-
-    return [i for i, el in enumerate(chain.elements) if isinstance(el, Joint)]
+    return [i for i, el in enumerate(chain.elements) if el.type_name == "joint"]
 
 
 def _joint_index(chain, spec, what):
@@ -77,8 +75,6 @@ def _joint_index(chain, spec, what):
 def rotation_names(chain, axis=None) -> tuple[str, str]:
     """``(couple, rotation)`` names of the chain's state for the joint axis ``axis``."""
     K = chain.kind
-    if K.name == "planar_bending":
-        return "M", "psi"
     i = K.rotation_dof(axis)
     return K.forces[i], K.dofs[i]
 
@@ -103,13 +99,10 @@ def input_port(chain, spec, *, what="input") -> Port:
 
 
 def _check_station(chain, spec, what, *, inputs):
-    from flexdyn.analysis.stations import INPUT_KINDS, QUANTITIES, parse_station_quantity
+    from flexdyn.analysis.stations import parse_station_quantity
 
     K = chain.kind
-    if K.name == "planar_bending":
-        allowed = INPUT_KINDS if inputs else QUANTITIES
-    else:
-        allowed = K.forces if inputs else K.dofs + K.forces
+    allowed = K.forces if inputs else K.public_names
     parse_station_quantity(spec, chain, allowed=allowed, what=what)
 
 

@@ -41,8 +41,8 @@ def default_view(chain) -> dict:
     eig = a.get("eigenvalues") or {}
     sw = _first(a.get("sweep")) or {}
     K = chain.kind
-    force = "V" if K.name == "planar_bending" else K.forces[-1]
-    dof = "w" if K.name == "planar_bending" else K.dofs[0]
+    plane = K.bending[0]               # the x-z bending plane: transverse force and deflection
+    force, dof = K.forces[plane.w], K.dofs[plane.w]
     omega = frf_job.get("omega")
     if omega:
         lo, hi, _ = str(omega).split(":")

@@ -122,7 +122,7 @@ def chain_from_dict(data, *, source: str | None = None) -> Chain:
             raise ModelError(exc.message, source=source, item=f"elements[{i}] ({es.type})",
                              field=exc.field) from None
     for i, el in enumerate(elements):
-        if isinstance(el, Joint) and el.design and "rigid_pd" in el.design:
+        if getattr(el, "design", None) and "rigid_pd" in el.design:
             elements[i] = rigid_pd_joint(elements, i, **el.design["rigid_pd"])
     analyses = spec.analyses.model_dump(exclude_none=True) if spec.analyses else None
     return Chain(elements=elements, left=spec.boundary.left, right=spec.boundary.right,

@@ -15,7 +15,7 @@ impedance ``Z(s)``:
 
 ``Z = N_Z(s) / D_Z(s)`` is rational; the zeros of ``D_Z`` are poles of the chain's
 dynamic stiffness, which the complex-eigenvalue search removes by multiplying the
-characteristic function by ``D_Z`` (:mod:`flexdyn.tmm.chainsweep`).
+characteristic function by ``D_Z`` (:mod:`flexdyn.tmm.program`).
 """
 
 from __future__ import annotations
