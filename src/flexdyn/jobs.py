@@ -112,7 +112,7 @@ def _frequencies_section(chain, job, od, written, report):
 
 def _eigen_section(chain, job, od, written, report):
     from flexdyn.analysis.eigenvalues import eigenvalues
-    from flexdyn.cli.cmd_closedloop import parse_region
+    from flexdyn.analysis.eigenvalues import parse_region
     from flexdyn.plotting import tmm as P
 
     ev = eigenvalues(chain, region=parse_region(job["region"], what="analyses.eigenvalues.region"))
@@ -186,7 +186,7 @@ def _impulse_section(chain, k, job, od, written, report):
 
 def _sweep_section(chain, k, job, od, written, report):
     from flexdyn.analysis.sweep import parse_param, run_sweep
-    from flexdyn.cli.cmd_closedloop import parse_region
+    from flexdyn.analysis.eigenvalues import parse_region
     from flexdyn.io.yamlio import load_yaml
     from flexdyn.plotting import tmm as P
 

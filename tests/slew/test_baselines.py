@@ -28,6 +28,10 @@ def test_shaped_step_leaves_no_residual_vibration(kind):
 
 
 def test_input_shaping_3dof_reaches_target_without_spillover():
-    r = input_shaping_3dof(kind="ZV")
+    from flexdyn.cases.wojdakowski import slew_model, three_dof_modes
+
+    mm, _ = three_dof_modes()
+    r = input_shaping_3dof(dynamics=slew_model(modal=False), omega=mm.omega, zeta=mm.zeta,
+                           kind="ZV")
     assert r.final_error < 1e-9
     assert r.spillover < 1e-9 and r.peak_torque <= 1.5

@@ -32,10 +32,13 @@ def test_rate_bounded_figure_plots_controls_and_rates_with_units():
 
 
 def test_baseline_figure_has_units():
-    from flexdyn.cases.wojdakowski import slew_model
+    from flexdyn.cases.wojdakowski import slew_model, three_dof_modes
     from flexdyn.plotting.slew import plot_baseline
     from flexdyn.slew.baselines import input_shaping_3dof
 
-    fig = plot_baseline(input_shaping_3dof(kind="ZV"), dynamics=slew_model(modal=False))
+    dyn = slew_model(modal=False)
+    mm, _ = three_dof_modes()
+    fig = plot_baseline(input_shaping_3dof(dynamics=dyn, omega=mm.omega, zeta=mm.zeta,
+                                           kind="ZV"), dynamics=dyn)
     assert [ax.get_ylabel() for ax in fig.axes] == ["controls [N]", "deflection [m]"]
     assert fig.axes[-1].get_xlabel() == "t [s]"

@@ -38,7 +38,7 @@ from flexdyn.roots.complex import roots_in_rectangle, winding_number
 from flexdyn.tmm.laplace import Laplace
 from flexdyn.tmm.program import entire_characteristic
 
-__all__ = ["eigenvalues", "Eigenvalues", "characteristic_function"]
+__all__ = ["eigenvalues", "Eigenvalues", "characteristic_function", "parse_region"]
 
 CERTIFICATE = ("argument principle on the entire characteristic function: the boundary "
                "winding number equals the number of eigenvalues found; each eigenvalue is "
@@ -114,6 +114,28 @@ class Eigenvalues:
 
     def _repr_html_(self) -> str:  # Jupyter: tables and inline figures
         return __import__("flexdyn.notebook", fromlist=["repr_html"]).repr_html(self)
+
+
+def parse_region(text, *, what="--region"):
+    """``"RE_MIN:RE_MAX:IM_MIN:IM_MAX"`` -> a region tuple of four floats (1/s, rad/s).
+
+    Raises
+    ------
+    InputError
+        naming ``what`` when the text is not four numbers or the rectangle has no area.
+    """
+    parts = str(text).split(":")
+    if len(parts) != 4:
+        raise InputError(f"expected RE_MIN:RE_MAX:IM_MIN:IM_MAX, got {text!r}", item=what)
+    try:
+        vals = tuple(float(p) for p in parts)
+    except ValueError:
+        raise InputError(f"expected four numbers RE_MIN:RE_MAX:IM_MIN:IM_MAX, got {text!r}",
+                         item=what) from None
+    if not (vals[0] < vals[1] and vals[2] < vals[3]):
+        raise InputError(f"the region {text!r} has no area (need RE_MIN < RE_MAX and "
+                         "IM_MIN < IM_MAX)", item=what)
+    return vals
 
 
 def characteristic_function(chain, region):

@@ -27,7 +27,7 @@ import numpy as np
 from flexdyn.analysis.frequencies import NaturalFrequencies, natural_frequencies
 from flexdyn.errors import InputError
 from flexdyn.tmm.laplace import Laplace
-from flexdyn.tmm.ops import Member
+from flexdyn.tmm.ops import Uniform
 from flexdyn.tmm.program import geometry, replace_ops, solve
 
 __all__ = ["mode_shapes", "ModeShape", "ModeShapes", "VERIFY_RTOL"]
@@ -202,7 +202,7 @@ def _fine(prog, omega):
     lap = Laplace.from_omega(np.array([omega * 1.05]))
 
     def pieces(op):
-        if isinstance(op, Member) and op.splittable:
+        if isinstance(op, Uniform) and op.splittable:
             p = max(1, int(math.ceil(op.phase(lap))))
             h = op.clamped_bound(lap)
             if math.isfinite(h):
@@ -291,7 +291,7 @@ def _samples(chain, prog, fine, nmap, Z, lap, points):
     for k, el in enumerate(chain.elements, start=1):
         a, b = prog.nodes[k - 1], prog.nodes[k]       # element k's operations a..b-1
         fa, fb = nmap[a], nmap[b]
-        member_ops = [j for j in range(fa, fb) if isinstance(fine.ops[j], Member)]
+        member_ops = [j for j in range(fa, fb) if isinstance(fine.ops[j], Uniform)]
         if not member_ops or el.length == 0:
             out.append((fb, 0.0, x0[k], k, _left_state(Z, fine, fb)))
             continue
@@ -299,7 +299,7 @@ def _samples(chain, prog, fine, nmap, Z, lap, points):
         for t in np.linspace(0.0, el.length, points)[1:]:
             j = fa + int(min(np.searchsorted(starts, t, side="left") - 1, fb - fa - 1))
             j = max(j, fa)
-            while not isinstance(fine.ops[j], Member) and j + 1 < fb:
+            while not isinstance(fine.ops[j], Uniform) and j + 1 < fb:
                 j += 1
             dt = t - starts[j - fa]
             op = fine.ops[j]

@@ -66,8 +66,13 @@ def _baselines() -> list:
     from flexdyn.slew.baselines import (computed_torque_3dof, computed_torque_dgm,
                                         input_shaping_3dof)
 
-    base = [computed_torque_3dof().as_dict() | {"plant": "3-DOF slew"}]
-    base += [input_shaping_3dof(kind=k).as_dict() | {"plant": "3-DOF slew"}
+    from flexdyn.cases.wojdakowski import slew_model, three_dof_modes
+
+    dyn = slew_model(modal=False)
+    mm, _ = three_dof_modes()
+    base = [computed_torque_3dof(dynamics=dyn).as_dict() | {"plant": "3-DOF slew"}]
+    base += [input_shaping_3dof(dynamics=dyn, omega=mm.omega, zeta=mm.zeta,
+                                kind=k).as_dict() | {"plant": "3-DOF slew"}
              for k in ("ZV", "ZVD", "EI")]
     base += [computed_torque_dgm(dt=0.01).as_dict() | {"plant": "DGM nonlinear"}]
     return base

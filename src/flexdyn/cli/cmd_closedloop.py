@@ -5,25 +5,9 @@ from __future__ import annotations
 import json
 import sys
 
+from flexdyn.analysis.eigenvalues import parse_region
+
 __all__ = ["register", "parse_region"]
-
-
-def parse_region(text, *, what="--region"):
-    """``RE_MIN:RE_MAX:IM_MIN:IM_MAX`` -> tuple of floats."""
-    from flexdyn.errors import InputError
-
-    parts = str(text).split(":")
-    if len(parts) != 4:
-        raise InputError(f"expected RE_MIN:RE_MAX:IM_MIN:IM_MAX, got {text!r}", item=what)
-    try:
-        vals = tuple(float(p) for p in parts)
-    except ValueError:
-        raise InputError(f"expected four numbers RE_MIN:RE_MAX:IM_MIN:IM_MAX, got {text!r}",
-                         item=what) from None
-    if not (vals[0] < vals[1] and vals[2] < vals[3]):
-        raise InputError(f"the region {text!r} has no area (need RE_MIN < RE_MAX and "
-                         "IM_MIN < IM_MAX)", item=what)
-    return vals
 
 
 def register(sub):

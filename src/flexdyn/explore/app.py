@@ -119,7 +119,7 @@ class Explorer:
             self.start_search(self.region)
 
     def start_search(self, region):
-        from flexdyn.cli.cmd_closedloop import parse_region
+        from flexdyn.analysis.eigenvalues import parse_region
 
         if isinstance(region, str):
             region = parse_region(region, what="region")

@@ -64,7 +64,7 @@ def _update(conn, data, source, view, panels):
             if panel == "frequencies":
                 freqs, out = compute.frequencies(chain, count=view["count"])
             elif panel == "spectrum":
-                from flexdyn.cli.cmd_closedloop import parse_region
+                from flexdyn.analysis.eigenvalues import parse_region
 
                 out = compute.eigen(chain, region=parse_region(view["region"],
                                                                what="region"))

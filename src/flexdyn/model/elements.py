@@ -211,7 +211,7 @@ class Member(Element):
     def ops(self, kind):
         K = kind_of(kind)
         placed, rigid, inertia = self.fields_for(K)
-        return (O.Member(length=self.length, fields=placed, d=K.d, rigid=rigid,
+        return (O.Uniform(length=self.length, fields=placed, d=K.d, rigid=rigid,
                          rigid_inertia=inertia),)
 
     def refine(self, pieces):

@@ -105,14 +105,17 @@ _Y0 = np.array([0.0, -10.0, 5.0, 0.0, 0.0, 0.1])
 _YF = np.array([0.0, 15.0, -15.0, 0.0, 0.1, 0.0])
 
 
-def computed_torque_3dof(*, t_slew: float = 38.1, y0=_Y0, yf=_YF, f_max: float = 1.5,
-                         v_max: float = 0.75, settling: float = 1.0, dt: float = 0.005):
-    """Chapter III computed-torque slew of the 3-DOF slew model (see module docstring)."""
+def computed_torque_3dof(*, dynamics, t_slew: float = 38.1, y0=_Y0, yf=_YF,
+                         f_max: float = 1.5, v_max: float = 0.75, settling: float = 1.0,
+                         dt: float = 0.005):
+    """Chapter III computed-torque slew of the 3-DOF slew model (see module docstring).
+
+    ``dynamics`` is the physical 3-DOF slew model
+    (:func:`flexdyn.cases.wojdakowski.slew_model` with ``modal=False``).
+    """
     from scipy.optimize import brentq
 
-    from flexdyn.cases.wojdakowski import slew_model
-
-    dyn = slew_model(modal=False)
+    dyn = dynamics
     y0, yf = np.asarray(y0, float), np.asarray(yf, float)
 
     def profiles(a):
@@ -150,14 +153,15 @@ def computed_torque_3dof(*, t_slew: float = 38.1, y0=_Y0, yf=_YF, f_max: float =
     return _metrics("computed torque", dyn, t, X, U, t_slew, err)
 
 
-def input_shaping_3dof(*, kind: str = "ZV", y0=_Y0, yf=_YF, f_max: float = 1.5,
-                       v_max: float = 0.75, dt: float = 0.005):
-    """Rigid time-optimal command per axis, shaped for the three modes of the chain."""
-    from flexdyn.cases.wojdakowski import slew_model, three_dof_modes
+def input_shaping_3dof(*, dynamics, omega, zeta, kind: str = "ZV", y0=_Y0, yf=_YF,
+                       f_max: float = 1.5, v_max: float = 0.75, dt: float = 0.005):
+    """Rigid time-optimal command per axis, shaped for the modes ``(omega, zeta)``.
 
-    dyn = slew_model(modal=False)
-    mm, _ = three_dof_modes()
-    A, ts = _convolve([shaper(kind, omega=w, zeta=z) for w, z in zip(mm.omega, mm.zeta)])
+    ``dynamics`` is the physical 3-DOF slew model and ``omega, zeta`` its flexible modes
+    (:func:`flexdyn.cases.wojdakowski.three_dof_modes`).
+    """
+    dyn = dynamics
+    A, ts = _convolve([shaper(kind, omega=w, zeta=z) for w, z in zip(omega, zeta)])
     delay = float(ts[-1])
     tbar = float(np.sum(A * ts))
     y0, yf = np.asarray(y0, float), np.asarray(yf, float)

@@ -3,7 +3,7 @@ rods (extension or torsion).
 
 A straight uniform member is the direct sum of its fields in local axes (bending in the
 x-z plane, bending in the x-y plane, extension, torsion); each field is one of the two
-classes below behind the same interface, and :class:`flexdyn.tmm.ops.Member` places
+classes below behind the same interface, and :class:`flexdyn.tmm.ops.Uniform` places
 them at their DOFs. Every method is batched over the Laplace values (batch axis first).
 
 Interface (``k`` = displacements per end: 2 for bending ``[w, psi]``, 1 for a rod):

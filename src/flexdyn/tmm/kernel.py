@@ -77,7 +77,7 @@ def encode(prog):
     Returns ``(codes, ioff, foff, ip, fp)``; raises :class:`Unsupported` for operations
     the kernel does not cover.
     """
-    from flexdyn.tmm.ops import Constrain, Map, Member, Point, PointImpedance, Release
+    from flexdyn.tmm.ops import Constrain, Map, Uniform, Point, PointImpedance, Release
     from flexdyn.tmm.program import Group
     from flexdyn.tmm.fields import BendingField, RodField
 
@@ -140,7 +140,7 @@ def encode(prog):
             fields_header(op.members[0])
             for m in op.members:
                 field_params(m, True)
-        elif isinstance(op, Member):
+        elif isinstance(op, Uniform):
             if op.rigid:
                 raise Unsupported("rigid DOFs")
             codes[-1] = MEMBER

@@ -13,7 +13,7 @@ so no code anywhere switches on element types.
 * :class:`Release` -- a new rotation on the right joined to the left one by an impedance
   ``Z`` (hinge: ``k``, pin: ``0``, elbow joint: rational), ``theta_b - theta_a = M / Z``.
 * :class:`Constrain` -- displacements fixed at a station (intermediate support).
-* :class:`Member` -- a straight uniform member: fields (:mod:`flexdyn.tmm.fields`) placed
+* :class:`Uniform` -- a straight uniform member: fields (:mod:`flexdyn.tmm.fields`) placed
   at their DOFs, and DOFs carried rigidly (axially / torsionally rigid members).
 * :class:`Composite` -- branches joined at both ends (parallel element); each branch is
   a list of operations, condensed to its two end stations by the same sweep.
@@ -36,7 +36,7 @@ import numpy as np
 
 from flexdyn.tmm.laplace import Laplace
 
-__all__ = ["Op", "Point", "PointImpedance", "Map", "Release", "Constrain", "Member",
+__all__ = ["Op", "Point", "PointImpedance", "Map", "Release", "Constrain", "Uniform",
            "Composite", "NoTransfer", "s2_derivative"]
 
 _CSTEP = 1e-30
@@ -409,7 +409,7 @@ class Placed:
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
-class Member(Op):
+class Uniform(Op):
     """A straight uniform member of ``length``: its fields placed at their DOFs, the
     remaining DOFs carried rigidly with inertia ``rigid_inertia[i] s^2`` (total, on DOF
     ``i``; zero when the kind has no such DOF in the member)."""

@@ -38,7 +38,7 @@ import numpy as np
 from flexdyn.tmm.bounds import gamma
 from flexdyn.tmm.kinds import Kind, kind_of
 from flexdyn.tmm.laplace import Laplace
-from flexdyn.tmm.ops import Member, Op
+from flexdyn.tmm.ops import Uniform, Op
 from flexdyn.tmm.small import cmul, inv2, mul
 from flexdyn.tmm.sweep import SweepState
 
@@ -320,7 +320,7 @@ def _lap_for(s2max):
 
 
 def _is_short(op, lap):
-    return isinstance(op, Member) and op.splittable is not False and op.phase(lap) <= 1.0
+    return isinstance(op, Uniform) and op.splittable is not False and op.phase(lap) <= 1.0
 
 
 @lru_cache(maxsize=512)
@@ -345,7 +345,7 @@ def computational(prog, s2max, level, keep=()):
         if i in keep:
             flush()
         parts = [op]
-        if lap is not None and isinstance(op, Member) and op.splittable and \
+        if lap is not None and isinstance(op, Uniform) and op.splittable and \
                 _has_timoshenko(op) and op.phase(lap) > 1.0:
             # Timoshenko members are cut into short pieces (no local doubling: the sweep's
             # Riccati steps keep the rounding of many pieces small, and J0 = 0 per piece)
@@ -361,7 +361,7 @@ def computational(prog, s2max, level, keep=()):
                     run.append(part)
                     continue
             flush()
-            if level >= 2 and lap is not None and isinstance(part, Member) and part.splittable:
+            if level >= 2 and lap is not None and isinstance(part, Uniform) and part.splittable:
                 pieces = _pieces_below_poles(part, lap)
                 new.extend(part.with_length(part.length / pieces) for _ in range(pieces))
             else:
