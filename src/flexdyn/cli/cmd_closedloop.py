@@ -5,9 +5,7 @@ from __future__ import annotations
 import json
 import sys
 
-from flexdyn.analysis.eigenvalues import parse_region
-
-__all__ = ["register", "parse_region"]
+__all__ = ["register"]
 
 
 def register(sub):
@@ -55,7 +53,7 @@ def _load(path):
 
 
 def _eigenvalues(args):
-    from flexdyn.analysis.eigenvalues import eigenvalues
+    from flexdyn.analysis.eigenvalues import eigenvalues, parse_region
 
     region = parse_region(args.region)
     chain = _load(args.model)
@@ -92,9 +90,11 @@ def _export_ss(args):
 
 
 def _sweep(args):
+    from flexdyn.analysis.eigenvalues import parse_region
     from flexdyn.analysis.sweep import parse_param, run_sweep
 
     path, values = parse_param(args.param)
+
     region = parse_region(args.eigenvalues, what="--eigenvalues")
     res = run_sweep(args.model, path=path, values=values, region=region,
                     workers=args.workers, scheduler=args.scheduler)
