@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, Phase, given, settings, strategies as st
 
 from flexdyn.analysis.frequencies import natural_frequencies
 from flexdyn.errors import ModelError, NumericalError
@@ -151,15 +151,19 @@ def _run(seed, n, count, parallel=True):
     return check(chain, ref, count)
 
 
+# a failing example is named by its seed; shrinking long chains costs minutes
+NO_SHRINK = (Phase.explicit, Phase.reuse, Phase.generate)
+
+
 @settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow],
-          derandomize=True)
+          derandomize=True, phases=NO_SHRINK)
 @given(seed=st.integers(0, 10**9), n=st.integers(1, 12), count=st.integers(1, 6))
 def test_enclosures_contain_the_reference(seed, n, count):
     _run(seed, n, count)
 
 
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow],
-          derandomize=True)
+          derandomize=True, phases=NO_SHRINK)
 @given(seed=st.integers(0, 10**9), n=st.integers(50, 300))
 def test_long_chains_contain_the_reference(seed, n):
     _run(seed, n, 4, parallel=False)
@@ -167,7 +171,7 @@ def test_long_chains_contain_the_reference(seed, n):
 
 @pytest.mark.slow
 @settings(max_examples=5000, deadline=None, suppress_health_check=[HealthCheck.too_slow],
-          derandomize=True)
+          derandomize=True, phases=NO_SHRINK)
 @given(seed=st.integers(0, 10**9), n=st.one_of(st.integers(1, 20), st.integers(1, 200),
                                                st.integers(200, 2000)),
        count=st.integers(1, 8))
