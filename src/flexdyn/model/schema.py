@@ -328,6 +328,8 @@ def _message(err, field):
         op = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<",
               "less_than_equal": "<="}[typ]
         bound = next(iter(ctx.values()), "")
+        if isinstance(bound, float) and bound.is_integer():
+            bound = int(bound)      # "must be > 0", not "> 0.0"
         return f"must be {op} {bound} (got {inp!r})"
     if typ in ("finite_number",):
         return f"must be finite (got {inp!r})"
