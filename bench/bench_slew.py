@@ -4,7 +4,7 @@ Prints: case, solve time, t_f, verification error (max of relative final-conditi
 error and path violation), the relative change of t_f in the last interval-halving
 round of the convergence check (shooting only), baseline name and value, ratio
 t_f / baseline, status. The
-baseline is the thesis' value (Table 1/2 as corrected in wojdakowski-cases.md), the
+baseline is the thesis' value (Table 1/2 as corrected in docs/sources.md), the
 closed form for the analytic cases, and python-control's ``control.optimal``
 (bisection on the horizon, piecewise-constant inputs) as a peer.
 

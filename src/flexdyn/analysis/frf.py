@@ -73,8 +73,21 @@ class FrequencyResponse:
         return {"omega": self.omega.tolist(), "re": clean(self.response.real),
                 "im": clean(self.response.imag)}
 
+    def describe(self) -> dict:
+        """What the numbers are: ``{"model", "transfer_function", "input", "output",
+        "units", "omega_units"}`` (the command line and ``flexdyn run`` put it in front of
+        :meth:`to_dict` in their JSON)."""
+        return {"model": self.model_name, "transfer_function": self.label,
+                "input": f"{self.input_station}:{self.input_kind}",
+                "output": f"{self.output_station}:{self.output_quantity}",
+                "units": self.units, "omega_units": "rad/s"}
+
     def to_csv(self) -> str:
-        rows = ["omega_rad_s,re,im,magnitude,phase_deg"]
+        """CSV with a first comment line naming the model, the transfer function and its
+        units (``# cantilever: H = w[1] / V[1] [m/N]``); columns in those units."""
+        u = self.units
+        rows = [f"# {self.model_name}: H = {self.label} [{u}]",
+                f"omega [rad/s],re H [{u}],im H [{u}],|H| [{u}],phase [deg]"]
         ph = self.phase_deg
         for w, h, p in zip(self.omega, self.response, ph):
             rows.append(f"{w:.17g},{h.real:.17g},{h.imag:.17g},{abs(h):.17g},{p:.10g}")
@@ -98,8 +111,30 @@ def _units(inp, out):
 
 
 def omega_grid(text: str, *, log: bool, what: str = "--omega") -> np.ndarray:
-    """Parse ``MIN:MAX:POINTS``."""
+    """Parse ``MIN:MAX:POINTS`` (a grid) or ``OMEGA`` (one frequency), in rad/s.
+
+    At most :data:`flexdyn.limits.MAX_OMEGA_POINTS` points (checked before any
+    allocation).
+
+    Examples
+    --------
+    >>> omega_grid("1:100:3", log=True)
+    array([  1.,  10., 100.])
+    >>> omega_grid("100", log=False)
+    array([100.])
+    """
+    from flexdyn.limits import MAX_OMEGA_POINTS
+
     parts = str(text).split(":")
+    if len(parts) == 1:
+        try:
+            w = float(parts[0])
+        except ValueError:
+            raise InputError(f"expected MIN:MAX:POINTS or one frequency, got {text!r}",
+                             item=what) from None
+        if not (np.isfinite(w) and w >= 0):
+            raise InputError(f"a frequency must be finite and >= 0, got {text!r}", item=what)
+        return np.array([w])
     if len(parts) != 3:
         raise InputError(f"expected MIN:MAX:POINTS, got {text!r}", item=what)
     try:
@@ -109,8 +144,9 @@ def omega_grid(text: str, *, log: bool, what: str = "--omega") -> np.ndarray:
         raise InputError(f"expected MIN:MAX:POINTS with numbers, got {text!r}", item=what) from None
     if not (np.isfinite(lo) and np.isfinite(hi)) or lo < 0 or hi <= lo:
         raise InputError(f"need 0 <= MIN < MAX, got {text!r}", item=what)
-    if n < 1 or n > 10_000_000:
-        raise InputError(f"POINTS must be between 1 and 10^7, got {n}", item=what)
+    if n < 1 or n > MAX_OMEGA_POINTS:
+        raise InputError(f"POINTS must be between 1 and {MAX_OMEGA_POINTS} (flexdyn's limit), "
+                         f"got {n}", item=what)
     if log:
         if lo <= 0:
             raise InputError("a logarithmic grid needs MIN > 0", item=what)

@@ -33,7 +33,7 @@ import numpy as np
 from flexdyn.analysis.frf import frequency_response
 from flexdyn.errors import InputError
 
-__all__ = ["impulse_response", "step_response", "TimeResponse"]
+__all__ = ["impulse_response", "step_response", "TimeResponse", "per_second"]
 
 
 @dataclass(frozen=True)
@@ -97,6 +97,22 @@ class TimeResponse:
         return P.time_response(self, **kw)
 
 
+def per_second(units: str) -> str:
+    """Units of an impulse response: those of the transfer function per second
+    (``h(t)`` is the inverse Laplace transform of ``H(s)``; the step response has the
+    units of ``H``).
+
+    Examples
+    --------
+    >>> per_second("m/N"), per_second("m/(N m)"), per_second("N/N")
+    ('m/(N s)', 'm/(N m s)', 'N/(N s)')
+    """
+    if "/(" in units and units.endswith(")"):
+        return units[:-1] + " s)"
+    num, _, den = units.partition("/")
+    return f"{num}/({den} s)" if den else f"{units}/s"
+
+
 _PERIOD = 4.0      # the FFT period is this many times t_max
 _T_REF = 0.01      # error estimates hold for t >= _T_REF * t_max
 
@@ -130,8 +146,11 @@ def _response(chain, input, output, t_max, tol, step, n_max, growth, rtol):
         keep = t_full <= t_max * (1 + 1e-12)
         t, y = t_full[keep], y_full[keep]
         ymax = float(np.max(np.abs(y[t >= t_ref]))) or 1.0
-        # roll-off exponent on the top octave
-        a, b = np.abs(vals[n // 2]), np.abs(vals[-1])
+        # roll-off exponent over the top octave: the largest |H| of the octave below
+        # against the largest of the top one (single samples would depend on where they
+        # fall between lightly damped resonances)
+        a = float(np.max(np.abs(vals[n // 4: n // 2])))
+        b = float(np.max(np.abs(vals[n // 2:])))
         p = np.log(a / b) / np.log(2.0) if a > 0 and b > 0 else np.inf
         Hmax = float(np.max(np.abs(vals[n // 2:])))
         # truncation: integrating the tail by parts, |tail(t)| <~ e^{sigma t} |H(Omega)| / (pi t)
@@ -150,7 +169,7 @@ def _response(chain, input, output, t_max, tol, step, n_max, growth, rtol):
     return TimeResponse(t=t, y=y, error=err, error_estimate=float(np.max(err[t >= t_ref])),
                         kind="step" if step else "impulse", omega_max=float(omega[-1]),
                         sigma=float(sigma), label=meta.label,
-                        units=meta.units + (" s" if step else ""), unsafe=unsafe,
+                        units=meta.units if step else per_second(meta.units), unsafe=unsafe,
                         model_name=chain.name, t_ref=float(t_ref), samples=(omega, vals))
 
 

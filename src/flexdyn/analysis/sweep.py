@@ -22,6 +22,7 @@ import numpy as np
 from flexdyn.errors import InputError
 
 __all__ = ["parse_param", "set_path", "run_sweep", "Sweep", "track", "frequency_sweep",
+           "check_scheduler_address",
            "FrequencySweep"]
 
 _TOKEN = re.compile(r"([A-Za-z_][A-Za-z_0-9]*)|\[(\d+)\]|\.")
@@ -43,6 +44,17 @@ def parse_param(text):
     if n < 1 or n > 100000 or not (np.isfinite(a) and np.isfinite(b)):
         raise InputError(f"N must be between 1 and 100000 (got {n})", item="--param")
     return path.strip(), np.linspace(a, b, n)
+
+
+_ADDRESS = re.compile(r"^(?:(?:tcp|tls|ws|wss|ucx|inproc)://)?\[?[A-Za-z0-9_.:-]+?\]?:\d{1,5}$")
+
+
+def check_scheduler_address(address):
+    """A dask scheduler address ``[tcp://]HOST:PORT`` (checked before any work)."""
+    if not isinstance(address, str) or not _ADDRESS.match(address):
+        raise InputError(f"expected a scheduler address like tcp://HOST:PORT, got {address!r}",
+                         item="--scheduler")
+    return address
 
 
 def _tokens(path):
@@ -100,6 +112,36 @@ def _task(args):
     chain = chain_from_dict(data, source=source)
     ev = eigenvalues(chain, region=region)
     return ev.values, ev.winding_number
+
+
+def _worker_init():
+    """Workers leave SIGINT to the parent (no traceback per worker on Ctrl-C) and die
+    quietly on SIGTERM."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def _indexed_task(item):
+    i, task = item
+    return i, _task(task)
+
+
+def _pool_map(tasks, workers):
+    """Yield ``(index, result)`` as local worker processes finish them. On any exception
+    in the caller (an error, Ctrl-C, SIGTERM) the pool is terminated: no worker outlives
+    the command or keeps its pipes open."""
+    import multiprocessing
+
+    pool = multiprocessing.get_context().Pool(processes=min(workers, len(tasks)),
+                                               initializer=_worker_init)
+    try:
+        yield from pool.imap_unordered(_indexed_task, list(enumerate(tasks)))
+        pool.close()
+    finally:
+        pool.terminate()
+        pool.join()
 
 
 def track(steps):
@@ -170,18 +212,23 @@ class Sweep:
         return P.root_locus(self, **kw)
 
     def write(self, out):
+        """Write ``sweep.json`` and ``root_locus.png`` into ``out``: a folder (an
+        :class:`~flexdyn.io.output.OutputDir` is made for it) or an open OutputDir."""
         from flexdyn.io.output import OutputDir
         from flexdyn.plotting import tmm as P
 
-        with OutputDir(out) as od:
+        def into(od):
             paths = [od.write_json("sweep.json", self.to_dict())]
             P.save(self.plot(), od.path / "root_locus.png")
-            paths.append(od.target / "root_locus.png")
-        return paths
+            return paths + [od.target / "root_locus.png"]
+        if isinstance(out, OutputDir):
+            return into(out)
+        with OutputDir(out) as od:
+            return into(od)
 
 
 def run_sweep(model, *, path, values, region, workers=None, scheduler=None,
-              progress=True) -> Sweep:
+              progress=True, progress_lines=False) -> Sweep:
     """Sweep ``path`` over ``values``; certified eigenvalues in ``region`` at each.
 
     Parameters
@@ -197,6 +244,10 @@ def run_sweep(model, *, path, values, region, workers=None, scheduler=None,
         Local processes (default: the machine's cores; 1 runs in this process).
     scheduler : str, optional
         Address of a dask.distributed scheduler (``tcp://host:8786``).
+    progress : bool
+        Draw a progress bar on stderr when it is a terminal.
+    progress_lines : bool
+        Print one line per finished value on stderr instead (``--progress``).
     """
     from flexdyn.io.yamlio import load_yaml
     from flexdyn.model.files import chain_from_dict
@@ -207,6 +258,12 @@ def run_sweep(model, *, path, values, region, workers=None, scheduler=None,
         data = load_yaml(model)
     else:
         source, data = "<model>", model
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
+                                or workers < 1):
+        raise InputError(f"expected a positive number of worker processes, got {workers!r}",
+                         item="--workers")
+    if isinstance(scheduler, str):
+        check_scheduler_address(scheduler)
     values = np.asarray(values, dtype=float)
     # validate the path and every value before starting any work
     datas = [set_path(data, path, float(v)) for v in values]
@@ -219,7 +276,8 @@ def run_sweep(model, *, path, values, region, workers=None, scheduler=None,
     name = chain.name
     tasks = [(d, source, tuple(region)) for d in datas]
     results = [None] * len(tasks)
-    with bar(len(tasks), desc=f"sweep {path}", enabled=None if progress else False) as pb:
+    with bar(len(tasks), desc=f"sweep {path}", enabled=None if progress else False,
+             lines=progress_lines) as pb:
         if scheduler:
             try:
                 from dask.distributed import Client, as_completed
@@ -228,7 +286,7 @@ def run_sweep(model, *, path, values, region, workers=None, scheduler=None,
                                  "'flexdyn[distributed]')", item="--scheduler") from None
             try:
                 client = Client(scheduler, timeout="10s") if isinstance(scheduler, str) else scheduler
-            except (OSError, TimeoutError) as exc:
+            except (OSError, TimeoutError, ValueError) as exc:
                 raise InputError(f"cannot reach the dask scheduler: {exc}",
                                  item="--scheduler") from None
             futs = client.map(_task, tasks, pure=False)
@@ -245,13 +303,9 @@ def run_sweep(model, *, path, values, region, workers=None, scheduler=None,
                     results[i] = _task(t)
                     pb.update(1)
             else:
-                from concurrent.futures import ProcessPoolExecutor, as_completed as done
-
-                with ProcessPoolExecutor(max_workers=n) as ex:
-                    futs = {ex.submit(_task, t): i for i, t in enumerate(tasks)}
-                    for f in done(futs):
-                        results[futs[f]] = f.result()
-                        pb.update(1)
+                for i, r in _pool_map(tasks, n):
+                    results[i] = r
+                    pb.update(1)
     eig = tuple(r[0] for r in results)
     return Sweep(path=path, values=values, eigenvalues=eig,
                  winding_numbers=tuple(int(r[1]) for r in results),

@@ -1,7 +1,6 @@
 """Wojdakowski (2015), *Rapid slewing of flexible space structures*: models and P1-P12.
 
-Sources: the thesis (``shared/seeds/wojdakowski-2015-rapid-slewing.txt``) and the
-digest ``shared/reference/wojdakowski-cases.md`` whose corrections are used: the
+Source: the thesis, with the corrections listed in ``docs/sources.md``: the
 12-state rows of eq. 4.16 (printed A lost rows), pole -0.0990 +- 0.4339i, mode-3
 coefficient 3.2470, P11's final state ``V^-1 [0, 40, 0, 40] deg`` (printed ``V^T``),
 and the DGM rate bound applied to the physical link rates ``V q_dot`` (the printed
@@ -75,7 +74,7 @@ CONSERVATIVE_Q_BOUNDS = np.array([0.0323, 0.0725, 0.0582])
 
 @dataclass(frozen=True)
 class ThesisValue:
-    """A value of the thesis' Table 1/2 (as corrected in wojdakowski-cases.md)."""
+    """A value of the thesis' Table 1/2 (as corrected in docs/sources.md)."""
 
     t_final: float
     note: str = ""

@@ -2,7 +2,7 @@
 
 :func:`run_study` returns plain rows; :func:`write_study` writes ``tables.md``,
 ``results.json`` and figures into an :class:`~flexdyn.io.output.OutputDir`.
-Thesis values as corrected in ``shared/reference/wojdakowski-cases.md``.
+Thesis values as corrected in ``docs/sources.md``.
 """
 
 from __future__ import annotations
@@ -72,7 +72,7 @@ def _fmt(x, spec=".4g"):
 def format_tables(study) -> str:
     """Markdown tables: flexdyn's values beside the thesis'."""
     lines = ["# Wojdakowski (2015) slew study -- flexdyn values beside the thesis'", "",
-             "Thesis values as corrected in wojdakowski-cases.md. Relative errors are "
+             "Thesis values as corrected in docs/sources.md. Relative errors are "
              "from independent propagation (exact ZOH, or CVODES 1e-12 on the nonlinear "
              "DGM).", "", "## Table 1 (3-DOF) and Table 2 (DGM)", "",
              "| case | t_f flexdyn | t_f thesis | ratio | status | solve s | final err | "

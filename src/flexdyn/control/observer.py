@@ -12,7 +12,7 @@ The similarity :math:`[x;\\ e] = [x;\\ x - \\hat x]` makes it block triangular,
 those of the two blocks (the separation principle). When gain and observer poles
 coincide the 2N matrix is defective and ``eig`` of the full matrix returns each repeated
 eigenvalue with an error of order :math:`\\sqrt{\\epsilon}` (the Ch. 9 note in
-gans-cases.md); :meth:`CombinedSystem.eigenvalues` therefore works block by block and
+docs/sources.md); :meth:`CombinedSystem.eigenvalues` therefore works block by block and
 reports clusters of (numerically) repeated eigenvalues by their mean, which is well
 conditioned.
 """

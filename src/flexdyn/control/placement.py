@@ -187,7 +187,7 @@ def place(A, B, *, poles) -> np.ndarray:
     InputError
         Uncontrollable pair (names the rank), or for several inputs a pole repeated more
         times than ``rank(B)`` — python-control 0.10.2's ``place`` (Tits–Yang) cannot
-        assign it (dependencies.md).
+        assign it (a known limitation of that release).
     """
     A, B = as_system_matrices(A, B)
     if B.shape[1] == 1:

@@ -1,11 +1,21 @@
-"""Safe YAML loading with YAML 1.2 numbers.
+"""Safe YAML loading with YAML 1.2 numbers and booleans.
 
 PyYAML implements YAML 1.1, in which ``1.0e4``, ``70e9`` or ``1e-5`` load as
-*strings*. Engineers write exactly those, so :func:`load_yaml` uses a
-``SafeLoader`` subclass whose float resolver follows YAML 1.2
-(``[-+]?(\\.[0-9]+|[0-9]+(\\.[0-9]*)?)([eE][-+]?[0-9]+)?``). Real strings such as
-``EI: stiff`` stay strings, so validation can reject them. Duplicate mapping keys
-are an error (PyYAML silently keeps the last one).
+*strings*, ``010`` is octal 8, ``1_000`` is 1000, ``1:30`` is 90 and ``yes``/``on``
+are booleans. :func:`load_yaml` uses a ``SafeLoader`` subclass that follows YAML 1.2
+(core schema) for decimal numbers and booleans instead:
+
+* floats ``[-+]?(\\.[0-9]+|[0-9]+(\\.[0-9]*)?)([eE][-+]?[0-9]+)?``, ``.inf``, ``.nan``;
+* integers ``[-+]?[0-9]+``, always decimal (``010`` is ten);
+* booleans ``true``/``false`` (also ``True``, ``TRUE``...); ``yes``, ``no``, ``on``,
+  ``off`` are strings.
+
+Anything else is a string -- ``EI: stiff``, but also the YAML 1.1 forms ``1_000``
+(digit separators), ``0x10``/``0o17`` (hexadecimal, octal) and ``1:30``
+(sexagesimal) -- so a number field refuses it with one line naming the field.
+Duplicate mapping keys are an error (PyYAML silently keeps the last one). A document
+whose aliases expand to more than :data:`flexdyn.limits.MAX_YAML_NODES` nodes is refused
+before it is built (an alias bomb of 1.3 kB can expand to millions of elements).
 """
 
 from __future__ import annotations
@@ -18,7 +28,7 @@ import yaml
 
 from flexdyn.errors import InputError
 
-__all__ = ["FlexdynLoader", "load_yaml", "loads_yaml"]
+__all__ = ["FlexdynLoader", "load_yaml", "loads_yaml", "YAML11_NUMBER"]
 
 
 class FlexdynLoader(yaml.SafeLoader):
@@ -41,17 +51,75 @@ class FlexdynLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
-# Only plain numbers with a dot or an exponent become floats; integers stay ints.
-_FLOAT_12_STRICT = re.compile(
-    r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-        |[-+]?(?:[0-9][0-9_]*)[eE][-+]?[0-9]+
-        |[-+]?\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+# YAML 1.2 core schema for numbers and booleans: drop PyYAML's YAML 1.1 resolvers for
+# these tags, then add the YAML 1.2 ones (only plain numbers with a dot or an exponent
+# become floats; integers stay ints and are decimal).
+FlexdynLoader.yaml_implicit_resolvers = {
+    first: [(tag, rx) for tag, rx in resolvers
+            if tag not in ("tag:yaml.org,2002:float", "tag:yaml.org,2002:int",
+                           "tag:yaml.org,2002:bool")]
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+_FLOAT_12 = re.compile(
+    r"""^(?:[-+]?(?:[0-9]+)\.[0-9]*(?:[eE][-+]?[0-9]+)?
+        |[-+]?[0-9]+[eE][-+]?[0-9]+
+        |[-+]?\.[0-9]+(?:[eE][-+]?[0-9]+)?
         |[-+]?\.(?:inf|Inf|INF)
         |\.(?:nan|NaN|NAN))$""",
     re.X,
 )
-FlexdynLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float", _FLOAT_12_STRICT, list("-+0123456789."))
+_INT_12 = re.compile(r"^[-+]?[0-9]+$")
+_BOOL_12 = re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$")
+FlexdynLoader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT_12,
+                                    list("-+0123456789."))
+FlexdynLoader.add_implicit_resolver("tag:yaml.org,2002:int", _INT_12, list("-+0123456789"))
+FlexdynLoader.add_implicit_resolver("tag:yaml.org,2002:bool", _BOOL_12, list("tTfF"))
+
+
+def _construct_int(loader, node):
+    return int(loader.construct_scalar(node), 10)
+
+
+def _construct_float(loader, node):
+    text = loader.construct_scalar(node).lower()
+    if text.endswith(".inf"):
+        return float("-inf") if text.startswith("-") else float("inf")
+    if text == ".nan":
+        return float("nan")
+    return float(text)
+
+
+def _construct_bool(loader, node):
+    return loader.construct_scalar(node).lower() == "true"
+
+
+FlexdynLoader.add_constructor("tag:yaml.org,2002:int", _construct_int)
+FlexdynLoader.add_constructor("tag:yaml.org,2002:float", _construct_float)
+FlexdynLoader.add_constructor("tag:yaml.org,2002:bool", _construct_bool)
+
+#: the YAML 1.1 number forms that are strings here (used for a hint in error messages)
+YAML11_NUMBER = re.compile(r"^[-+]?(?:0[xob][0-9a-fA-F_]+|[0-9][0-9_]*_[0-9_.eE+-]*"
+                           r"|[0-9]+(?::[0-5]?[0-9])+(?:\.[0-9_]*)?)$")
+
+
+def _expanded_size(root, limit: int) -> int:
+    """Number of nodes of the document with every alias expanded, stopping past
+    ``limit`` (memoized on the node graph, so the count itself is cheap)."""
+    memo: dict[int, int] = {}
+
+    def size(node):
+        key = id(node)
+        if key in memo:
+            return memo[key]
+        memo[key] = limit + 1       # a cycle (recursive alias) counts as too large
+        if isinstance(node, yaml.MappingNode):
+            n = 1 + sum(size(k) + size(v) for k, v in node.value)
+        elif isinstance(node, yaml.SequenceNode):
+            n = 1 + sum(size(v) for v in node.value)
+        else:
+            n = 1
+        memo[key] = min(n, limit + 1)
+        return memo[key]
+    return size(root)
 
 
 def loads_yaml(text: str, *, source: str = "<string>") -> Any:
@@ -69,13 +137,26 @@ def loads_yaml(text: str, *, source: str = "<string>") -> Any:
     InputError
         One-line message naming ``source`` and the line of the problem.
     """
+    from flexdyn.limits import MAX_YAML_NODES
+
+    loader = FlexdynLoader(text)
     try:
-        return yaml.load(text, Loader=FlexdynLoader)  # noqa: S506 - SafeLoader subclass
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        if _expanded_size(node, MAX_YAML_NODES) > MAX_YAML_NODES:
+            raise InputError(f"the document expands (its aliases included) to more than "
+                             f"{MAX_YAML_NODES} nodes (flexdyn's limit)", source=source)
+        return loader.construct_document(node)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
         where = f"line {mark.line + 1}" if mark is not None else "YAML"
         problem = getattr(exc, "problem", None) or str(exc)
         raise InputError(f"not valid YAML: {problem}", source=source, item=where) from None
+    except RecursionError:
+        raise InputError("the document nests too deeply", source=source) from None
+    finally:
+        loader.dispose()
 
 
 def load_yaml(path: str | Path) -> Any:

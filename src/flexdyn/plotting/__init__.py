@@ -7,7 +7,7 @@ results, ``plotting.lumped``, ``plotting.slew``).
 
 from __future__ import annotations
 
-__all__ = ["pyplot"]
+__all__ = ["pyplot", "FIGURE_SUFFIXES"]
 
 
 def pyplot():
@@ -21,3 +21,8 @@ def pyplot():
     import matplotlib.pyplot as plt
 
     return plt
+
+
+#: file suffixes a figure can be saved to (matplotlib's Agg, PDF, SVG and PS backends)
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg", ".svgz", ".eps", ".ps", ".jpg", ".jpeg", ".tif",
+                   ".tiff", ".webp")

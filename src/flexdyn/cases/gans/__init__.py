@@ -1,6 +1,6 @@
 """Worked cases of Gans (2015), *Mechanical Systems*, reproduced with flexdyn.
 
-Values, parameters and the book's misprints: ``/work/shared/reference/gans-cases.md``.
+Values, parameters and the book's misprints: ``docs/sources.md`` (Gans 2015).
 Each case is a function returning a :class:`~flexdyn.cases.gans.result.CaseResult`
 (key numbers, figure makers, underlying results); ``flexdyn case NAME`` prints the
 numbers and writes the figures.

@@ -79,7 +79,7 @@ def inverted_pendulum_case() -> CaseResult:
                       title="S4 inverted pendulum on a cart (Gans Ex. 8.7, Table 8.4)",
                       numbers=nums, figures=figs, results=runs,
                       notes=("Table 8.3 is printed with r = 0.4 but the book's numbers need "
-                             "r = 0.3; strategy B's g1 is 0.0066008 (gans-cases.md).",
+                             "r = 0.3; strategy B's g1 is 0.0066008 (docs/sources.md).",
                              "V_max is the largest |e| of the nonlinear simulation (peak "
                              "located on the dense solution)."))
 
@@ -128,7 +128,7 @@ def crane_observer_case() -> CaseResult:
                       numbers=nums, figures=figs, results=runs,
                       notes=("the observer gains need the exact fast pole -399.98822758; "
                              "rounded to -399.988 the current gain becomes ~1683.",
-                             "simulation values are not given in gans-cases.md: the book's "
+                             "the book gives no simulation values for this case: its's "
                              "150.8 V (Fig. 9.17) is not reproduced by either initial "
                              "estimate shown here."))
 

@@ -76,7 +76,7 @@ def servo_case() -> CaseResult:
                       numbers=nums, figures=figs,
                       results={"move": move, "observer": obs, "tracking": track},
                       notes=("Ex. 9.1: the book's k2 has a sign error and Table 9.1 is wrong "
-                             "(gans-cases.md); the combined eigenvalues are the union of the "
+                             "(docs/sources.md); the combined eigenvalues are the union of the "
                              "gain and observer poles (separation principle).",))
 
 
@@ -148,5 +148,5 @@ def maglev_case() -> CaseResult:
                       title="S2 magnetic suspension (Gans Ex. 3.16, Table 8.2, Ex. 8.6, 11.2)",
                       numbers=nums, figures=figs, results={"runs": runs, "fl": fl_run},
                       notes=("eigenvalues ±sqrt(n g/|z0|), -R/L (the printed sqrt(R/-z0) is "
-                             "wrong, gans-cases.md); the book's voltages imply Cn = 0.1, the "
+                             "wrong, docs/sources.md); the book's voltages imply Cn = 0.1, the "
                              "z trajectories do not depend on Cn.",))

@@ -1,6 +1,6 @@
 """The book's plants S1–S4, derived from their energies with :mod:`flexdyn.lumped.lagrangian`.
 
-Parameters follow gans-cases.md (SI units). Derivations are cached per parameter set.
+Parameters follow Gans (2015) as corrected in docs/sources.md (SI units). Derivations are cached per parameter set.
 
 - S1 servo: inertia ``I`` on a DC motor, ``x = [θ, θ̇]`` (Gans Eq. 6.57).
 - S2 magnetic suspension: ball ``z < 0`` under the magnet, force :math:`C_n i^2/z^n`,
@@ -32,7 +32,7 @@ ROTOMAG = {"K": 0.868, "R": 4.0, "L": 0.01}
 TABLE_3_1 = {"M": 100.0, "m": 50.0, "l": 2.0, "r": 0.3}
 #: overhead crane, Table 8.1 (and §9.3, §10.3: r = 0.4)
 TABLE_8_1 = {"M": 100.0, "m": 50.0, "l": 2.0, "r": 0.4}
-#: inverted pendulum, Table 8.3 with r = 0.3 (gans-cases.md: printed 0.4)
+#: inverted pendulum, Table 8.3 with r = 0.3 (docs/sources.md: printed 0.4)
 TABLE_8_3 = {"M": 20.0, "m": 2.0, "l": 1.0, "r": 0.3}
 #: magnetic suspension, Table 8.2 (n = 2)
 TABLE_8_2 = {"m": 1.0, "n": 2, "Cn": 1.0, "R": 1.0, "L": 0.01, "z0": -0.5}

@@ -132,7 +132,7 @@ def double_pendulum_case() -> CaseResult:
                                              "double_pendulum_modes.png": lambda: r.plot()},
                       results={"modal": r, "run": run},
                       notes=("printed periods 11.6098 and 4.8089 are wrong (8.2094, 3.4004); "
-                             "Ex. 6.10's -2.3407j is -2.03407j (gans-cases.md).",))
+                             "Ex. 6.10's -2.3407j is -2.03407j (docs/sources.md).",))
 
 
 def triple_pendulum_case() -> CaseResult:
