@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/flexdyn run examples/book_arm.yaml --out out/
+	$(BIN)/flexdyn run examples/book_arm.yaml --out out/demo
 
 test: $(STAMP)
 	MPLBACKEND=Agg OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -q -n 2

@@ -13,6 +13,7 @@ from datetime import datetime, timezone
 
 import numpy as np
 
+from flexdyn.conventions import conventions_text
 from flexdyn.io.output import OutputDir
 from flexdyn.progress import progress
 
@@ -80,10 +81,7 @@ def run_model(chain, *, out) -> list:
         if mode_job:
             _modes_section(chain, mode_job, res, od, written, report)
             bar.update(1)
-        report += ["## Conventions", "",
-                   "State [w, psi, M, V]: deflection (m), slope (rad), bending moment M = EI "
-                   "psi' (N m), shear V (N). A force input is +z, a couple input is in the "
-                   "sense of psi. Stations: 0 = left end, k = after element k.", ""]
+        report += ["## Conventions", "", conventions_text(chain.kind.name), ""]
         written.append(od.write_text("report.md", "\n".join(report)))
         bar.update(1)
     return written
@@ -123,9 +121,11 @@ def _eigen_section(chain, job, od, written, report):
                f"{len(ev.values)} eigenvalues in Re [{ev.region[0]:g}, {ev.region[1]:g}] x Im "
                f"[{ev.region[2]:g}, {ev.region[3]:g}]; winding number {ev.winding_number}. "
                f"**Certified:** {ev.certificate}.", "",
-               "| Re s [1/s] | Im s [rad/s] | f [Hz] | zeta |", "|---:|---:|---:|---:|"]
+               "| Re s [rad/s] | Im s [rad/s] | \\|s\\| [rad/s] | \\|s\\| [Hz] | zeta |",
+               "|---:|---:|---:|---:|---:|"]
     for v, z in zip(ev.values, ev.zeta):
-        report.append(f"| {v.real:.8g} | {v.imag:.8g} | {abs(v) / (2 * np.pi):.6g} | {z:.4f} |")
+        report.append(f"| {v.real:.8g} | {v.imag:.8g} | {abs(v):.8g} | "
+                      f"{abs(v) / (2 * np.pi):.6g} | {z:.4f} |")
     report += ["", "![eigenvalues](eigenvalues.png)", ""]
 
 
@@ -144,7 +144,7 @@ def _frf_section(chain, k, job, res, od, written, report):
                              output=job.get("output", "right:w"), omega=omega)
     tag = f"frf{k}"
     written.append(od.write_text(f"{tag}.csv", frf.to_csv()))
-    written.append(od.write_json(f"{tag}.json", frf.to_dict()))
+    written.append(od.write_json(f"{tag}.json", {**frf.describe(), **frf.to_dict()}))
     for kind in ("bode", "nyquist", "popov"):
         fig = P.bode(frf, resonances=None if res is None else res.omega) if kind == "bode" \
             else frf.plot(kind)

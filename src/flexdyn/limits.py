@@ -13,7 +13,7 @@ from flexdyn.errors import InputError
 
 __all__ = ["MAX_FREQUENCIES", "MAX_MODE", "MAX_POINTS_PER_MEMBER", "MAX_OMEGA_POINTS",
            "MAX_MODAL_MODES", "MAX_YAML_NODES", "MAX_LUMPED_POINTS", "MAX_SIMULATION_SAMPLES",
-           "check_limit"]
+           "check_limit", "limit_message"]
 
 #: natural frequencies in one call (``--count``; about 1 s and 10 MB at the limit)
 MAX_FREQUENCIES = 100_000
@@ -31,7 +31,12 @@ MAX_YAML_NODES = 1_000_000
 #: frequency points of a lumped model's FRF figure (``lumped --points``)
 MAX_LUMPED_POINTS = 100_000
 #: samples of one simulated time history (feed-forward ``settle`` / sampling time)
-MAX_SIMULATION_SAMPLES = 2_000_000
+MAX_SIMULATION_SAMPLES = 100_000
+
+
+def limit_message(value, *, limit, what) -> str:
+    """``got VALUE; flexdyn's limit on WHAT is LIMIT`` (the one wording of every limit)."""
+    return f"got {value}; flexdyn's limit on {what} is {limit}"
 
 
 def check_limit(value: int, *, limit: int, item: str, what: str, low: int = 1,
@@ -40,16 +45,15 @@ def check_limit(value: int, *, limit: int, item: str, what: str, low: int = 1,
 
     Examples
     --------
-    >>> check_limit(5, limit=10, item="--count", what="frequencies")
+    >>> check_limit(5, limit=10, item="--count", what="the number of frequencies")
     5
-    >>> check_limit(11, limit=10, item="--count", what="frequencies")
+    >>> check_limit(11, limit=10, item="--count", what="the number of frequencies")
     Traceback (most recent call last):
     ...
-    flexdyn.errors.InputError: --count: at most 10 frequencies (flexdyn's limit), got 11
+    flexdyn.errors.InputError: --count: got 11; flexdyn's limit on the number of frequencies is 10
     """
     if value > limit:
-        raise InputError(f"at most {limit} {what} (flexdyn's limit), got {value}",
-                         source=source, item=item)
+        raise InputError(limit_message(value, limit=limit, what=what), source=source, item=item)
     if value < low:
         raise InputError(f"at least {low} {what}, got {value}", source=source, item=item)
     return value

@@ -47,7 +47,10 @@ def test_frf_json(cantilever):
             "0.001:10:5", "--json")
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout)
-    assert set(d) == {"omega", "re", "im"}
+    assert set(d) == {"model", "transfer_function", "input", "output", "units", "omega_units",
+                      "omega", "re", "im"}
+    assert (d["model"], d["transfer_function"], d["units"]) == ("cantilever", "w[1] / V[1]",
+                                                                "m/N")
     assert abs(d["re"][0] - 1 / 3) < 1e-6          # static tip compliance L^3 / 3EI
 
 

@@ -34,8 +34,8 @@ OPTIONAL = re.compile(r"\[\s*(-[^\]]*)\]")
 
 # commands (as written, optional parts included) that the suite does not run, and why
 NOT_RUN = {
-    "make demo": "the suite itself runs under `make test`; `make demo` is "
-                 "`flexdyn run examples/book_arm.yaml --out out/`, run by tests/cli",
+    "make demo": "the suite runs under `make test`; the demo's command is run by "
+                 "test_make_demo_command_runs below",
     "make test": "the suite itself",
     "make test-slow": "the slow suite itself",
 }
@@ -181,6 +181,19 @@ def test_transcript(doc, line, body, tmp_path):
         cmd, _, expected = chunk.partition("\n")
         r = _run(_argv(cmd), cwd, timeout=300)
         assert (r.stdout + r.stderr).strip() == expected.strip(), cmd
+
+
+def test_make_demo_command_runs(tmp_path):
+    """The command of the Makefile's ``demo`` target, as written there."""
+    text = (ROOT / "Makefile").read_text()
+    recipe = re.search(r"^demo:.*\n\t(.+)$", text, re.M).group(1)
+    cmd = recipe.replace("$(BIN)/flexdyn", "flexdyn")
+    assert cmd.startswith("flexdyn run "), cmd
+    (tmp_path / "examples").symlink_to(ROOT / "examples")
+    for _ in range(2):      # twice: the second run replaces the folder the first one made
+        r = _run(_argv(cmd), tmp_path)
+        assert r.returncode == 0, r.stderr
+    assert (tmp_path / "out" / "demo" / "report.md").is_file()
 
 
 def test_every_command_is_run_or_excused():

@@ -11,12 +11,41 @@ from flexdyn.io import load_yaml, loads_yaml
 @pytest.mark.parametrize(
     "text, expected",
     [("1.0e4", 1.0e4), ("70e9", 70e9), ("1e-5", 1e-5), ("1.0e+4", 1.0e4), ("-2.5", -2.5),
-     ("3", 3), (".5", 0.5), ("1_000.0", 1000.0)],
+     ("3", 3), (".5", 0.5), ("010", 10), ("+7", 7), ("-.inf", -math.inf), ("1.", 1.0)],
 )
 def test_numbers_follow_yaml_1_2(text, expected):
     value = loads_yaml(f"x: {text}")["x"]
     assert value == expected
     assert isinstance(value, type(expected))
+
+
+@pytest.mark.parametrize("text", ["1_000", "1_000.0", "0x10", "0o17", "0b101", "1:30",
+                                  "yes", "no", "on", "off", "y"])
+def test_yaml_1_1_forms_are_strings(text):
+    """YAML 1.1 reads these as 1000, 16, 15, 5, 90 or booleans; YAML 1.2 (and flexdyn)
+    as strings, which a number field then refuses. Bug caught: PyYAML's resolvers kept."""
+    assert loads_yaml(f"x: {text}")["x"] == text
+
+
+def test_yaml_1_2_booleans_and_the_key_on():
+    d = loads_yaml("a: true\nb: False\non: x\n")
+    assert d == {"a": True, "b": False, "on": "x"}
+
+
+def test_alias_bomb_is_refused_before_it_is_built():
+    """A 9-way alias nesting 7 deep expands to 4.8 million items: refused from the node
+    graph (one line naming the limit), not after building or validating them."""
+    from flexdyn.limits import MAX_YAML_NODES
+
+    lines = ["a0: &a0 [1, 2, 3]"] + [
+        f"a{k}: &a{k} [" + ", ".join([f"*a{k - 1}"] * 9) + "]" for k in range(1, 8)]
+    with pytest.raises(InputError) as info:
+        loads_yaml("\n".join(lines), source="bomb.yaml")
+    assert str(info.value) == (
+        f"bomb.yaml: the document expands (aliases included) to more than {MAX_YAML_NODES} "
+        f"nodes; flexdyn's limit on the size of a YAML document is {MAX_YAML_NODES} nodes")
+    small = loads_yaml("\n".join(lines[:3]))           # a few aliases are fine
+    assert len(small["a2"]) == 9 and small["a2"][0][0] == [1, 2, 3]
 
 
 def test_real_strings_stay_strings():

@@ -141,7 +141,7 @@ def test_rigid_body_mode_free_free():
     assert_allclose(r.modes[:, 0], [0.5, 0.5], rtol=1e-12)
     # two-mass closed form omega^2 = k (m1 + m2) / (m1 m2)
     assert_allclose(r.omega[1], np.sqrt(2 * 4 / 3), rtol=1e-13)
-    assert r.to_json()["omega"][0] == 0.0
+    assert r.to_dict()["omega"][0] == 0.0
 
 
 def test_impulse_response_one_dof_closed_form():

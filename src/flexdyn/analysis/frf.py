@@ -144,9 +144,13 @@ def omega_grid(text: str, *, log: bool, what: str = "--omega") -> np.ndarray:
         raise InputError(f"expected MIN:MAX:POINTS with numbers, got {text!r}", item=what) from None
     if not (np.isfinite(lo) and np.isfinite(hi)) or lo < 0 or hi <= lo:
         raise InputError(f"need 0 <= MIN < MAX, got {text!r}", item=what)
-    if n < 1 or n > MAX_OMEGA_POINTS:
-        raise InputError(f"POINTS must be between 1 and {MAX_OMEGA_POINTS} (flexdyn's limit), "
-                         f"got {n}", item=what)
+    if n < 1:
+        raise InputError(f"POINTS must be at least 1, got {n}", item=what)
+    if n > MAX_OMEGA_POINTS:
+        from flexdyn.limits import limit_message
+
+        raise InputError(limit_message(n, limit=MAX_OMEGA_POINTS,
+                                       what="the points of a frequency grid"), item=what)
     if log:
         if lo <= 0:
             raise InputError("a logarithmic grid needs MIN > 0", item=what)

@@ -49,10 +49,10 @@ def run_study(*, cases=None, figures=None, progress_bar=None):
             figures(name, sol)
         if progress_bar is not None:
             progress_bar.update(1)
-    base = [computed_torque_3dof().as_dict() | {"plant": "3-DOF slew"}]
-    base += [input_shaping_3dof(kind=k).as_dict() | {"plant": "3-DOF slew"}
+    base = [computed_torque_3dof().to_dict() | {"plant": "3-DOF slew"}]
+    base += [input_shaping_3dof(kind=k).to_dict() | {"plant": "3-DOF slew"}
              for k in ("ZV", "ZVD", "EI")]
-    base += [computed_torque_dgm(dt=0.01).as_dict() | {"plant": "DGM nonlinear"}]
+    base += [computed_torque_dgm(dt=0.01).to_dict() | {"plant": "DGM nonlinear"}]
     # P9: linearized design applied to the nonlinear plant misses the endpoint
     p9 = solve_case("P9")
     from flexdyn.slew.gimbal import dgm_elastic

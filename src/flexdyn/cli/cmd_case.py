@@ -13,7 +13,9 @@ def register(subparsers) -> None:
                     "key numbers and write figures (PNG) and numbers (JSON).")
     p.add_argument("name", nargs="?", help="case name (see --list)")
     p.add_argument("--list", action="store_true", help="list the available cases")
-    p.add_argument("--out", default=None, help="output directory (default out/case-NAME)")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="folder for the figures and numbers.json (default out/case-NAME): new, "
+                        "empty, or written by flexdyn before")
     p.add_argument("--no-plot", action="store_true", help="print numbers only")
     p.set_defaults(func=_run)
 
@@ -30,8 +32,11 @@ def _run(args) -> int:
         return 0
     if not args.name:
         raise InputError("give a case name or --list", item="case")
-    from flexdyn.cases.gans import run_case
+    from flexdyn.cases.gans import CASES, run_case
+    from flexdyn.io.output import OutputDir
 
+    if args.name in CASES and not args.no_plot:
+        OutputDir(args.out or f"out/case-{args.name}")    # checks the folder before the work
     result = run_case(args.name)
     print(result.report())
     if not args.no_plot:
@@ -42,7 +47,7 @@ def _run(args) -> int:
         target = args.out or f"out/case-{args.name}"
         with OutputDir(target) as out:
             paths = result.plot(out.path)
-            out.write_json("numbers.json", result.to_json())
+            out.write_json("numbers.json", result.to_dict())
         names = ", ".join(p.name for p in paths)
         print(f"figures: {target}/ ({names}); numbers: {target}/numbers.json")
     return 0

@@ -38,7 +38,9 @@ def _positive_int(limit=None, what="values"):
         if v < 1:
             raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
         if limit is not None and v > limit:
-            raise argparse.ArgumentTypeError(f"at most {limit} {what} (flexdyn's limit), got {v}")
+            from flexdyn.limits import limit_message
+
+            raise argparse.ArgumentTypeError(limit_message(v, limit=limit, what=what))
         return v
     return parse
 
@@ -124,7 +126,7 @@ def register(sub):
                        description="A real modal state-space model (A, B, C, D) of the chain "
                                    "between the given inputs and outputs, written to FILE.")
     p.add_argument("model", help=_MODEL)
-    p.add_argument("--modes", type=_positive_int(MAX_MODAL_MODES, "modes"), required=True,
+    p.add_argument("--modes", type=_positive_int(MAX_MODAL_MODES, "the modes of a modal model"), required=True,
                    help=f"number of modes (complex-conjugate pairs count once; at most "
                         f"{MAX_MODAL_MODES})")
     p.add_argument("--input", action="append", required=True, metavar="STATION:LOAD",

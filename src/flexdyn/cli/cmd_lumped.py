@@ -8,22 +8,47 @@ import sys
 __all__ = ["register"]
 
 
+_MIN_POINTS = 10
+
+
+def _points(text):
+    import argparse
+
+    from flexdyn.limits import MAX_LUMPED_POINTS, limit_message
+
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if v < _MIN_POINTS:
+        raise argparse.ArgumentTypeError(f"must be at least {_MIN_POINTS}, got {v}")
+    if v > MAX_LUMPED_POINTS:
+        raise argparse.ArgumentTypeError(limit_message(
+            v, limit=MAX_LUMPED_POINTS, what="the frequency points of the receptance figure"))
+    return v
+
+
 def register(subparsers) -> None:
     """Add the ``lumped`` subcommand."""
+    from flexdyn.limits import MAX_LUMPED_POINTS
+
     p = subparsers.add_parser(
         "lumped", help="modal analysis and FRFs of an M-C-K model file",
         description="Natural frequencies (rad/s), damping ratios and mass-normalized modes "
                     "of M q'' + C q' + K q = B u from a YAML model "
                     "({M: [[...]], C: [[...]], K: [[...]], B: [[...]]} or {chain: {...}}); "
                     "writes receptance and mode-shape figures.")
-    p.add_argument("model", help="YAML model file")
+    p.add_argument("model", help="M-C-K model file (YAML; see docs/lumped.md)")
     p.add_argument("--json", action="store_true",
                    help='print {"omega": [...], "eigenvalues": [[re, im], ...], "zeta": [...]} '
                         "only (no figures unless --out is given)")
-    p.add_argument("--out", default=None,
-                   help="directory for figures (default out/lumped-NAME)")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="folder for frf.png, modes.png and modal.json (default "
+                        "out/lumped-NAME): new, empty, or written by flexdyn before")
     p.add_argument("--no-plot", action="store_true", help="do not write figures")
-    p.add_argument("--points", type=int, default=1500, help="FRF frequency points (1500)")
+    p.add_argument("--points", type=_points, default=1500,
+                   help=f"frequency points of the receptance figure (default 1500; "
+                        f"{_MIN_POINTS} to {MAX_LUMPED_POINTS})")
     p.set_defaults(func=_run)
 
 
@@ -40,25 +65,24 @@ def _grid(modal, points: int):
 
 
 def _run(args) -> int:
-    from flexdyn.errors import InputError
+    from flexdyn.io.output import OutputDir
     from flexdyn.lumped.modal import modal_analysis
     from flexdyn.lumped.model_file import load_mck
 
-    if args.points < 10:
-        raise InputError("must be at least 10", item="--points")
     system = load_mck(args.model)
+    want_plot = not args.no_plot and (not args.json or args.out is not None)
+    target = args.out or f"out/lumped-{_slug(system.name)}"
+    if want_plot:
+        OutputDir(target)       # checks the folder before the work
     modal = modal_analysis(system)
-    doc = modal.to_json()
+    doc = modal.to_dict()
     if args.json:
         print(json.dumps(doc))
     else:
         _print_report(system, modal)
-    want_plot = not args.no_plot and (not args.json or args.out is not None)
     if want_plot:
-        from flexdyn.io.output import OutputDir
         from flexdyn.lumped.response import frf
 
-        target = args.out or f"out/lumped-{_slug(system.name)}"
         result = frf(system, omega=_grid(modal, args.points), modal=modal)
         with OutputDir(target) as out:
             fig = result.plot()

@@ -43,7 +43,9 @@ def _limited_int(limit, what):
     def parse(text):
         v = _positive_int(text)
         if v > limit:
-            raise argparse.ArgumentTypeError(f"at most {limit} {what} (flexdyn's limit), got {v}")
+            from flexdyn.limits import limit_message
+
+            raise argparse.ArgumentTypeError(limit_message(v, limit=limit, what=what))
         return v
     return parse
 
@@ -63,7 +65,7 @@ def register(sub):
                                    "missed below the bound.")
     p.add_argument("model", help=_MODEL_HELP)
     g = p.add_mutually_exclusive_group(required=True)
-    g.add_argument("--count", type=_limited_int(MAX_FREQUENCIES, "frequencies"),
+    g.add_argument("--count", type=_limited_int(MAX_FREQUENCIES, "the number of frequencies"),
                    help=f"number of lowest nonzero frequencies (1..{MAX_FREQUENCIES})")
     g.add_argument("--omega-max", type=_positive_float, metavar="OMEGA",
                    help="all frequencies below OMEGA (rad/s)")
@@ -100,9 +102,9 @@ def register(sub):
                        description="Mode shape of one undamped mode, sampled along the chain, "
                                    "with its certified frequency and a Rayleigh-quotient check.")
     p.add_argument("model", help=_MODEL_HELP)
-    p.add_argument("--mode", type=_limited_int(MAX_MODE, "as mode number"), required=True,
+    p.add_argument("--mode", type=_limited_int(MAX_MODE, "the mode number"), required=True,
                    help=f"mode number (1 = lowest nonzero frequency; at most {MAX_MODE})")
-    p.add_argument("--points", type=_limited_int(MAX_POINTS_PER_MEMBER, "points per member"),
+    p.add_argument("--points", type=_limited_int(MAX_POINTS_PER_MEMBER, "the points per member"),
                    default=21,
                    help=f"points per member, both ends included (default 21, at most "
                         f"{MAX_POINTS_PER_MEMBER})")

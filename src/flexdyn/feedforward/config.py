@@ -8,6 +8,7 @@ item and the field, e.g. ``link.yaml: design: field 'epsilon': must be a number 
 from __future__ import annotations
 
 import difflib
+import math
 from pathlib import Path
 from typing import Annotated, Literal, Union
 
@@ -153,6 +154,15 @@ def load_config(path: str | Path) -> FeedforwardConfig:
         raise _to_input_error(exc, source) from None
     if len(set(cfg.methods)) != len(cfg.methods):
         raise InputError("lists a method twice", source=source, item="methods")
+    from flexdyn.limits import MAX_SIMULATION_SAMPLES, limit_message
+
+    samples = math.ceil((cfg.reference.duration + cfg.simulation.settle)
+                        / cfg.design.sampling_time)
+    if samples > MAX_SIMULATION_SAMPLES:
+        raise InputError("(reference.duration + settle) / design.sampling_time: "
+                         + limit_message(samples, limit=MAX_SIMULATION_SAMPLES,
+                                         what="the samples of a simulation"),
+                         source=source, item="simulation", field="settle")
     return cfg
 
 

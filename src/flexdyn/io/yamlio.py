@@ -145,8 +145,9 @@ def loads_yaml(text: str, *, source: str = "<string>") -> Any:
         if node is None:
             return None
         if _expanded_size(node, MAX_YAML_NODES) > MAX_YAML_NODES:
-            raise InputError(f"the document expands (its aliases included) to more than "
-                             f"{MAX_YAML_NODES} nodes (flexdyn's limit)", source=source)
+            raise InputError(f"the document expands (aliases included) to more than "
+                             f"{MAX_YAML_NODES} nodes; flexdyn's limit on the size of a YAML "
+                             f"document is {MAX_YAML_NODES} nodes", source=source)
         return loader.construct_document(node)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)

@@ -115,7 +115,7 @@ class ModalResult:
         """Modal participation of the inputs, :math:`V^T B` (shape (n, m))."""
         return self.modes.T @ self.system.B
 
-    def to_json(self) -> dict:
+    def to_dict(self) -> dict:
         """The ``flexdyn lumped --json`` document: omega, eigenvalues [[re, im], …], zeta."""
         return {
             "omega": [None if not np.isfinite(w) else float(w) for w in self.omega],

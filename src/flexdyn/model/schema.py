@@ -12,8 +12,9 @@ from typing import Annotated, ClassVar, Literal, Union
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from flexdyn.errors import ModelError
+from flexdyn.io.yamlio import YAML11_NUMBER
 
-__all__ = ["ModelFile", "validation_error_to_model_error"]
+__all__ = ["ModelFile", "validation_error_to_model_error", "yaml11_hint"]
 
 Pos = Annotated[float, Field(gt=0, allow_inf_nan=False, strict=True)]
 NonNeg = Annotated[float, Field(ge=0, allow_inf_nan=False, strict=True)]
@@ -275,6 +276,22 @@ _ALLOWED_ELEMENT_FIELDS = {
 _SECTION_SHAPES = {"circle": CircleSpec, "rectangle": RectangleSpec, "tube": TubeSpec}
 
 
+def yaml11_hint(value) -> str:
+    """A hint for a YAML 1.1 number form (``1_000``, ``0x10``, ``1:30``) read as a string.
+
+    Examples
+    --------
+    >>> yaml11_hint("1_000")
+    "; write a plain decimal number (model files follow YAML 1.2: '1_000', '0x10' and '1:30' are not numbers)"
+    >>> yaml11_hint("stiff")
+    ''
+    """
+    if isinstance(value, str) and YAML11_NUMBER.match(value.strip()):
+        return ("; write a plain decimal number (model files follow YAML 1.2: '1_000', '0x10' "
+                "and '1:30' are not numbers)")
+    return ""
+
+
 def _describe_loc(loc, data):
     """Split a pydantic location into (item, field)."""
     loc = list(loc)
@@ -335,7 +352,7 @@ def _message(err, field):
         return f"must be finite (got {inp!r})"
     if typ in ("float_type", "float_parsing", "int_type", "int_parsing"):
         kind = "an integer" if typ.startswith("int") else "a number"
-        return f"must be {kind} (got {inp!r})"
+        return f"must be {kind} (got {inp!r})" + yaml11_hint(inp)
     if typ == "literal_error":
         return f"must be one of {ctx.get('expected', '')} (got {inp!r})"
     if typ == "value_error":
@@ -367,6 +384,14 @@ def validation_error_to_model_error(exc: ValidationError, data, *, source=None) 
         elif item and item.startswith("elements["):
             etype = item.split("(")[-1].rstrip(")") if "(" in item else None
             allowed = _ALLOWED_ELEMENT_FIELDS.get(etype)
+            owners = [t for t, fields in _ALLOWED_ELEMENT_FIELDS.items()
+                      if t != etype and field in fields]
+            if allowed and owners:
+                # a field of another element type: say so rather than suggest a look-alike
+                # (a beam's 'rotary_inertia_per_length' is not 'polar_inertia_per_length')
+                message = (f"unknown field for a {etype}; it is a field of "
+                           f"{' and '.join(owners)} (allowed here: {', '.join(allowed)})")
+                return ModelError(message, source=source, item=item, field=field)
         elif item is None:
             allowed = sorted(ModelFile.model_fields)
         if allowed:

@@ -45,7 +45,7 @@ class BaselineResult:
     states: np.ndarray
     controls: np.ndarray
 
-    def as_dict(self) -> dict:
+    def to_dict(self) -> dict:
         return {"name": self.name, "maneuver_time": self.maneuver_time,
                 "peak_deflection": self.peak_deflection, "spillover": self.spillover,
                 "peak_torque": self.peak_torque, "final_error": self.final_error}

@@ -174,7 +174,7 @@ class SlewSolution:
         """JSON-able summary: ``t_final``, ``status``, ``verification`` and the solves."""
         return {"problem": self.problem.name, "t_final": self.t_final, "status": self.status,
                 "objective": self.objective, "solve_time": self.solve_time,
-                "verification": self.verification.as_dict() if self.verification else None,
+                "verification": self.verification.to_dict() if self.verification else None,
                 "convergence": self.convergence,
                 "mesh": {"intervals": int(self.raw.U.shape[1]),
                          "degree": self.raw.tables.degree,

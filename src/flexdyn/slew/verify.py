@@ -27,7 +27,7 @@ __all__ = ["Verification", "verify", "propagate"]
 
 @dataclass(frozen=True)
 class Verification:
-    """Verification metrics (see module docstring); ``as_dict()`` for JSON."""
+    """Verification metrics (see module docstring); ``to_dict()`` for JSON."""
 
     final_error: float
     final_error_rel: float
@@ -44,7 +44,7 @@ class Verification:
     plant: str
     samples: int
 
-    def as_dict(self) -> dict:
+    def to_dict(self) -> dict:
         return asdict(self)
 
     def passed(self, tol: float = 1e-6) -> bool:

@@ -65,7 +65,7 @@ class CaseResult:
 
         return save_figures(self.figures, Path(directory))
 
-    def to_json(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
         """Numbers as JSON-friendly values (complex → [re, im])."""
         def conv(v):
             a = np.asarray(v)
