@@ -37,8 +37,8 @@ def main(argv=None):
     crane = derive_equations(T=T, V=V, work_rate=tau * wheel, coordinates=[y, th], inputs=[e],
                              forces={tau: motor_torque(motor, voltage=e, shaft_rate=wheel)},
                              name="overhead crane")
-    for eq in crane.equations():
-        print(sp.simplify(eq))
+    for line in crane.equations_text():
+        print(line)
     model = crane.numeric()
     lin = model.linearize(np.zeros(4), [0.0])
     print("open-loop eigenvalues:", np.round(np.linalg.eigvals(lin.A), 6))

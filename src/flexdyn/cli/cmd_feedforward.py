@@ -17,10 +17,18 @@ __all__ = ["register"]
 
 def register(sub):
     p = sub.add_parser("feedforward", help="flexible-link feed-forward study (Macchelli & "
-                                           "Melchiorri): modal model, steering along zeros, peers")
-    p.add_argument("config", help="configuration file (YAML), e.g. examples/macchelli_link.yaml")
-    p.add_argument("--out", required=True, metavar="DIR", help="output directory")
-    p.add_argument("--json", action="store_true", help="print the metrics as JSON")
+                                           "Melchiorri): modal model, steering along zeros, peers",
+                       description="The feed-forward study of a rotating Timoshenko link "
+                                   "(Macchelli & Melchiorri): modal model, steering along zeros "
+                                   "and its peers, simulated on a finite-element prototype; "
+                                   "writes a report, metrics and figures.")
+    p.add_argument("config", help="configuration file (YAML), e.g. examples/macchelli_link.yaml; "
+                                  "see docs/feedforward.md")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="folder for report.txt, metrics.csv, results.json and the figures: new, "
+                        "empty, or written by flexdyn before")
+    p.add_argument("--json", action="store_true",
+                   help="print the metrics of every run as one JSON list instead of the report")
     p.set_defaults(func=_feedforward)
 
 

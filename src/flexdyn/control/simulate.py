@@ -229,11 +229,11 @@ class ClosedLoopResult:
         return float(self.t[k + 1])
 
     def plot(self, *, states: Sequence | None = None, degrees: Sequence = (),
-             limit: float | None = None):
+             limit: float | None = None, units=None):
         """States and input (delegates to :func:`flexdyn.plotting.control.plot_closed_loop`)."""
         from flexdyn.plotting.control import plot_closed_loop
 
-        return plot_closed_loop(self, states=states, degrees=degrees, limit=limit)
+        return plot_closed_loop(self, states=states, degrees=degrees, limit=limit, units=units)
 
 
 def reference_from_dynamics(A_r, *, x_r0) -> Callable:

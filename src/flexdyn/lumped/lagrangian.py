@@ -104,6 +104,32 @@ class LagrangianSystem:
         eqs += [sp.Eq(z.diff(TIME), self.extra_rhs[j]) for j, z in enumerate(self.extra_states)]
         return eqs
 
+    def equations_text(self) -> list[str]:
+        """The equations of motion as readable lines, ``lhs = rhs``, with ``q`` for
+        :math:`q(t)`, ``q'`` and ``q''`` for its derivatives (``sympy.Eq`` prints
+        ``Derivative(q(t), (t, 2))``).
+
+        Examples
+        --------
+        >>> x = dynamicsymbols("x")
+        >>> m, k, f = sp.symbols("m k f")
+        >>> s = derive_equations(T=m * x.diff()**2 / 2, V=k * x**2 / 2, work_rate=f * x.diff(),
+        ...                      coordinates=[x], inputs=[f])
+        >>> s.equations_text()
+        ["m*x'' = f - k*x"]
+        """
+        sub = {}
+        for c in (*self.coordinates, *self.extra_states):
+            n = _name(c)
+            sub[c.diff(TIME, 2)] = sp.Symbol(f"{n}''")
+            sub[c.diff(TIME)] = sp.Symbol(f"{n}'")
+        plain = {c: sp.Symbol(_name(c)) for c in (*self.coordinates, *self.extra_states)}
+        lines = []
+        for eq in self.equations():
+            lhs, rhs = (sp.simplify(side).subs(sub).subs(plain) for side in (eq.lhs, eq.rhs))
+            lines.append(f"{sp.sstr(lhs)} = {sp.sstr(rhs)}")
+        return lines
+
     def symbols(self) -> dict:
         """Plain symbols standing for q, q̇, z (used by the numeric functions)."""
         q = [_plain(_name(c)) for c in self.coordinates]
@@ -211,21 +237,49 @@ def derive_equations(*, T, V=0, F=0, work_rate=0, coordinates: Sequence,
     >>> s.equations()[0]
     Eq(m*Derivative(x(t), (t, 2)), -c*Derivative(x(t), t) + f - k*x(t))
     """
-    t = TIME
+    qs = _checked_coordinates(coordinates, name)
+    T, V, F, W = (sp.sympify(e) for e in (T, V, F, work_rate))
+    qd = [q.diff(TIME) for q in qs]
+    _check_energies(T, V, F, qs, qd, name)
+    inputs = tuple(inputs)
+    for u in inputs:
+        if not isinstance(u, sp.Symbol):
+            raise InputError(f"input '{u}' must be a sympy Symbol", item=name, field="inputs")
+    Q = _generalized_forces(W, qd, forces, name)
+    extra = _checked_extra_states(extra_states, name)
+    Mm, fL = _lagrange_equations(T, V, F, qs, qd, Q)
+    h = sp.Matrix([sp.sympify(extra[z]) for z in extra]) if extra else sp.zeros(0, 1)
+    used = fL.free_symbols | h.free_symbols
+    for u in inputs:
+        if u not in used:
+            raise InputError(f"input '{u}' does not appear in the equations of motion",
+                             item=name, field="inputs")
+    params = (Mm.free_symbols | fL.free_symbols | h.free_symbols) - {TIME, *inputs}
+    return LagrangianSystem(coordinates=tuple(qs), inputs=inputs, mass_matrix=Mm, forcing=fL,
+                            extra_states=tuple(extra), extra_rhs=h,
+                            parameters=tuple(sorted(params, key=str)),
+                            T=T, V=V, F=F, Q=Q, name=name)
+
+
+def _checked_coordinates(coordinates, name) -> list:
+    """The generalized coordinates: distinct functions of time."""
     qs = list(coordinates)
     if not qs:
         raise InputError("give at least one generalized coordinate", item=name,
                          field="coordinates")
     for q in qs:
         if not (isinstance(q, sp.Function) or isinstance(q, sp.core.function.AppliedUndef)) \
-                or q.args != (t,):
+                or q.args != (TIME,):
             raise InputError(f"'{q}' is not a function of time: use "
                              "sympy.physics.mechanics.dynamicsymbols", item=name,
                              field="coordinates")
     if len(set(qs)) != len(qs):
         raise InputError("coordinates repeat", item=name, field="coordinates")
-    T, V, F, W = (sp.sympify(e) for e in (T, V, F, work_rate))
-    qd = [q.diff(t) for q in qs]
+    return qs
+
+
+def _check_energies(T, V, F, qs, qd, name) -> None:
+    """Every coordinate appears in the energies, and its rate in T (else M is singular)."""
     energy = T + V + F
     for q, v in zip(qs, qd):
         if not (energy.has(q) or energy.has(v)):
@@ -237,46 +291,40 @@ def derive_equations(*, T, V=0, F=0, work_rate=0, coordinates: Sequence,
             raise ModelError(f"the kinetic energy does not depend on the rate of "
                              f"'{_name(q)}': the mass matrix is singular", item=name,
                              field="T")
-    inputs = tuple(inputs)
-    for u in inputs:
-        if not isinstance(u, sp.Symbol):
-            raise InputError(f"input '{u}' must be a sympy Symbol", item=name, field="inputs")
-    # generalized forces by the rate of work (forces held constant), then substitution
+
+
+def _generalized_forces(W, qd, forces, name) -> sp.Matrix:
+    """:math:`Q_i = \\partial \\dot W / \\partial \\dot q_i` with the forces held as
+    symbols (the rate of work must be linear in the rates), then ``forces`` substituted."""
     Q = sp.Matrix([sp.diff(W, v) for v in qd])
-    for i, v in enumerate(qd):
+    for i in range(len(qd)):
         for w in qd:
             if sp.simplify(sp.diff(Q[i], w)) != 0:
                 raise InputError("the rate of work must be linear in the rates "
                                  "(sum of force x velocity with the forces held as symbols; "
                                  "put speed-dependent forces in 'forces=')", item=name,
                                  field="work_rate")
-    forces = dict(forces or {})
-    if forces:
-        Q = Q.subs(forces)
+    return Q.subs(dict(forces)) if forces else Q
+
+
+def _checked_extra_states(extra_states, name) -> dict:
+    """First-order states (dynamicsymbols) and their rates."""
     extra = dict(extra_states or {})
     for z in extra:
-        if not isinstance(z, sp.core.function.AppliedUndef) or z.args != (t,):
+        if not isinstance(z, sp.core.function.AppliedUndef) or z.args != (TIME,):
             raise InputError(f"extra state '{z}' must be a dynamicsymbol", item=name,
                              field="extra_states")
+    return extra
+
+
+def _lagrange_equations(T, V, F, qs, qd, Q):
+    """Mass matrix and forcing of :math:`M \\ddot q = f`: sympy's ``LagrangesMethod`` on
+    :math:`L = T - V`, plus the generalized forces minus the Rayleigh dissipation
+    :math:`\\partial F / \\partial \\dot q`."""
     lm = LagrangesMethod(T - V, qs)
     lm.form_lagranges_equations()
-    Mm = sp.Matrix(lm.mass_matrix)
     dissip = sp.Matrix([sp.diff(F, v) for v in qd])
-    fL = sp.Matrix(lm.forcing) + Q - dissip
-    h = sp.Matrix([sp.sympify(extra[z]) for z in extra]) if extra else sp.zeros(0, 1)
-    used = fL.free_symbols | h.free_symbols
-    for u in inputs:
-        if u not in used:
-            raise InputError(f"input '{u}' does not appear in the equations of motion",
-                             item=name, field="inputs")
-    params = set()
-    for expr in (Mm, fL, h):
-        params |= expr.free_symbols
-    params -= {t, *inputs}
-    params = tuple(sorted(params, key=str))
-    return LagrangianSystem(coordinates=tuple(qs), inputs=inputs, mass_matrix=Mm, forcing=fL,
-                            extra_states=tuple(extra), extra_rhs=h, parameters=params,
-                            T=T, V=V, F=F, Q=Q, name=name)
+    return sp.Matrix(lm.mass_matrix), sp.Matrix(lm.forcing) + Q - dissip
 
 
 @dataclass(frozen=True)

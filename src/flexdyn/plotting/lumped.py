@@ -35,7 +35,7 @@ def plot_frf(result, *, ax=None, output: int | None = None, input: int | None = 
     for w in result.natural_frequencies:
         ax.axvline(w, color="0.7", lw=0.7, ls=":")
     ax.set_xlabel("frequency ω [rad/s]")
-    ax.set_ylabel("|displacement / force|")
+    ax.set_ylabel("|receptance| [m/N, or rad/(N m) for angles]")
     ax.set_title(f"{result.name}: receptance")
     if result.values.shape[1] * result.values.shape[2] <= 12:
         ax.legend(fontsize=7, ncol=2)
@@ -44,21 +44,53 @@ def plot_frf(result, *, ax=None, output: int | None = None, input: int | None = 
     return fig
 
 
-def plot_modes(result, *, ax=None, modes: Sequence[int] | None = None):
-    """Mode shapes of a :class:`flexdyn.lumped.modal.ModalResult` against coordinate index."""
-    fig, ax = _axes(ax, figsize=(7, 4.2))
-    idx = range(result.n) if modes is None else modes
+def plot_modes(result, *, ax=None, modes: Sequence[int] | None = None, per_axis: int = 4):
+    """Mode shapes of a :class:`flexdyn.lumped.modal.ModalResult` against the coordinates.
+
+    Up to ``per_axis`` modes share one axis; more (a ten-storey building) are drawn as
+    small multiples, one panel per mode, so that each stays readable. Amplitudes are
+    mass-normalized (``V^T M V = I``): SI units of the coordinate per kg^0.5.
+    """
+    idx = list(range(result.n) if modes is None else modes)
     x = np.arange(1, result.n + 1)
-    for i in idx:
+    ylabel = "mass-normalized amplitude [m/kg^0.5]"
+
+    def label(i):
         w = result.omega[i]
-        label = f"mode {i + 1}: ω = {w:.5g}" if np.isfinite(w) else f"mode {i + 1}: divergent"
-        ax.plot(x, result.modes[:, i], marker="o", label=label)
-    ax.axhline(0, color="k", lw=0.5)
-    ax.set_xticks(x)
-    ax.set_xticklabels(result.system.dofs, rotation=45 if result.n > 6 else 0, fontsize=8)
-    ax.set_ylabel("mass-normalized amplitude")
-    ax.set_title(f"{result.system.name}: mode shapes")
-    ax.legend(fontsize=7, ncol=2)
+        return f"mode {i + 1}: ω = {w:.5g} rad/s" if np.isfinite(w) else \
+            f"mode {i + 1}: divergent"
+
+    def ticks(a, small):
+        a.set_xticks(x)
+        a.set_xticklabels(result.system.dofs, rotation=45 if result.n > 6 else 0,
+                          fontsize=6 if small else 8)
+        a.axhline(0, color="k", lw=0.5)
+        a.grid(True, alpha=0.3)
+
+    if ax is not None or len(idx) <= per_axis:
+        fig, ax = _axes(ax, figsize=(7, 4.2))
+        for i in idx:
+            ax.plot(x, result.modes[:, i], marker="o", label=label(i))
+        ticks(ax, False)
+        ax.set_ylabel(ylabel)
+        ax.set_title(f"{result.system.name}: mode shapes")
+        ax.legend(fontsize=7, ncol=2)
+        fig.tight_layout()
+        return fig
+    plt = pyplot()
+    cols = min(len(idx), 5)
+    rows = int(np.ceil(len(idx) / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(2.6 * cols, 2.4 * rows + 0.5), sharey=True,
+                             squeeze=False)
+    for a, i in zip(axes.flat, idx):
+        a.plot(x, result.modes[:, i], marker="o", ms=3)
+        a.set_title(label(i), fontsize=8)
+        ticks(a, True)
+    for a in list(axes.flat)[len(idx):]:
+        a.set_visible(False)
+    for a in axes[:, 0]:
+        a.set_ylabel(ylabel, fontsize=7)
+    fig.suptitle(f"{result.system.name}: mode shapes", fontsize=10)
     fig.tight_layout()
     return fig
 

@@ -80,22 +80,30 @@ def popov(frf, *, title=None):
     return fig
 
 
+_MODE_LABELS = {"w": "w, deflection [m]", "psi": "psi, slope [rad]", "M": "M, moment [N m]",
+                "V": "V, shear [N]"}
+
+
 def mode_shapes(shapes, *, title=None, quantities=("w",)):
-    """Deformed arm for each mode (one row per quantity, one curve per mode)."""
+    """Deformed arm for each mode (one row per quantity, one curve per mode), axes in SI
+    units for the stated normalization (max |w| = 1 m, or unit modal mass)."""
     plt = pyplot()
     rows = len(quantities)
     fig, axes = plt.subplots(rows, 1, sharex=True, figsize=(7, 2.6 * rows + 0.6), squeeze=False)
-    labels = {"w": "w (deflection)", "psi": "psi (slope)", "M": "M (moment)", "V": "V (shear)"}
+    modes = list(shapes)
+    per_kg = bool(modes) and modes[0].normalization == "mass"
     for ax, q in zip(axes[:, 0], quantities):
-        for m in shapes:
+        for m in modes:
             ax.plot(m.x, getattr(m, q), lw=1.3,
                     label=f"mode {m.number}: {m.omega / (2 * np.pi):.4g} Hz")
         ax.axhline(0, color="k", lw=0.5)
-        ax.set_ylabel(labels.get(q, q))
+        label = _MODE_LABELS.get(q, q)
+        ax.set_ylabel(label.replace("]", " / kg^0.5]") if per_kg else label, fontsize=9)
         ax.grid(True, alpha=0.3)
     axes[0, 0].legend(fontsize=8, loc="best")
     axes[-1, 0].set_xlabel("x along the arm [m]")
-    axes[0, 0].set_title(title or f"{shapes.model_name}: mode shapes")
+    scale = "unit modal mass (1 kg)" if per_kg else "max |w| = 1 m"
+    axes[0, 0].set_title(title or f"{shapes.model_name}: mode shapes, scaled to {scale}")
     fig.tight_layout()
     return fig
 
@@ -144,15 +152,19 @@ def root_locus(sweep, *, title=None, ax=None, hz=False, annotate=True):
             continue
         line, = ax.plot(L.real[ok] * k, L.imag[ok] * k, "-", lw=1.0)
         ax.plot(L.real[ok] * k, L.imag[ok] * k, ".", color=line.get_color(), ms=5)
-        i0 = np.flatnonzero(ok)[0]
-        ax.plot(L.real[i0] * k, L.imag[i0] * k, "o", mfc="none", color=line.get_color(), ms=7)
+        if ok[0]:       # the open circle marks the parameter's first value only
+            ax.plot(L.real[0] * k, L.imag[0] * k, "o", mfc="none", color=line.get_color(), ms=7)
+        else:           # a locus that enters the region later starts with a triangle
+            i0 = np.flatnonzero(ok)[0]
+            ax.plot(L.real[i0] * k, L.imag[i0] * k, "^", mfc="none", color=line.get_color(),
+                    ms=6)
     ax.axvline(0, color="k", lw=0.5)
     unit = "Hz" if hz else "rad/s"
     ax.set_xlabel(f"Re s [{unit}]")
     ax.set_ylabel(f"Im s [{unit}]")
     v = sweep.values
     ax.set_title(title or f"{sweep.model_name}: root locus, {sweep.path} = {v[0]:g} (o) to "
-                 f"{v[-1]:g}", fontsize=10)
+                 f"{v[-1]:g} (^: enters the region later)", fontsize=10)
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
     return fig
@@ -160,23 +172,46 @@ def root_locus(sweep, *, title=None, ax=None, hz=False, annotate=True):
 
 def fft_samples(resp, *, title=None, max_points=4096):
     """Real and imaginary parts of the sampled frequency response fed to the inverse FFT
-    (Book 1976, Fig. 7b), on the window line ``s = sigma + i k dw``."""
+    (Book 1976, Fig. 7b), on the window line ``s = sigma + i k dw``.
+
+    With more than a few thousand samples (an impulse response over 2^17 frequencies)
+    a linear axis squeezes everything of interest into its first pixels: the axis is then
+    logarithmic in ``k`` and every sample is kept in a decade-uniform thinning."""
     plt = pyplot()
     omega, H = resp.samples
-    step = max(1, omega.size // max_points)
-    k = np.arange(omega.size)[::step]
+    n = omega.size
     fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(7, 4.5))
-    a1.plot(k, H.real[::step], lw=0.9)
-    a2.plot(k, H.imag[::step], lw=0.9)
-    a1.set_ylabel("Re H")
-    a2.set_ylabel("Im H")
+    if n > max_points:
+        k = np.unique(np.geomspace(1, n - 1, max_points).astype(int))
+        for a in (a1, a2):
+            a.set_xscale("log")
+    else:
+        k = np.arange(n)
+    a1.plot(k, H.real[k], lw=0.9)
+    a2.plot(k, H.imag[k], lw=0.9)
+    fed = "H(s)/s" if resp.kind == "step" else "H(s)"
+    a1.set_ylabel(f"Re {fed}")
+    a2.set_ylabel(f"Im {fed}")
     a2.set_xlabel(f"sample k (omega = k x {omega[1] - omega[0]:.4g} rad/s, sigma = "
-                  f"{resp.sigma:.4g} 1/s)")
+                  f"{resp.sigma:.4g} 1/s; {n} samples"
+                  + (", log axis)" if n > max_points else ")"))
     a1.set_title(title or f"{resp.model_name}: frequency-response samples arranged for the FFT")
     for a in (a1, a2):
-        a.grid(True, alpha=0.3)
+        a.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
     return fig
+
+
+def _equal_3d(ax, points):
+    """Equal scaling of the three axes: a cube of limits around the points, drawn as a
+    cube (matplotlib's 3-D axes otherwise stretch each axis to the same length)."""
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    half = 0.5 * float(np.max(hi - lo)) or 0.5
+    mid = 0.5 * (lo + hi)
+    ax.set_xlim(mid[0] - half, mid[0] + half)
+    ax.set_ylim(mid[1] - half, mid[1] + half)
+    ax.set_zlim(mid[2] - half, mid[2] + half)
+    ax.set_box_aspect((1, 1, 1))
 
 
 def deformed_arm(shapes, *, title=None, scale=None):
@@ -198,9 +233,10 @@ def deformed_arm(shapes, *, title=None, scale=None):
             ax.plot(P[:, 0], P[:, 1], P[:, 2], color="0.7", lw=1.0)
             Q = P + k * D
             ax.plot(Q[:, 0], Q[:, 1], Q[:, 2], lw=1.6)
-            ax.set_xlabel("x")
-            ax.set_ylabel("y")
-            ax.set_zlabel("z")
+            _equal_3d(ax, np.vstack([P, Q]))
+            ax.set_xlabel("x [m]")
+            ax.set_ylabel("y [m]")
+            ax.set_zlabel("z [m]")
         else:
             ax = fig.add_subplot(rows, cols, i)
             ax.plot(P[:, 0], P[:, 2], color="0.7", lw=1.0)

@@ -136,8 +136,9 @@ def maglev_case() -> CaseResult:
     def gains_fig():
         from flexdyn.plotting.control import plot_sweep
 
-        return plot_sweep(radii, {f"g{j + 1}": gains[:, j] for j in range(3)},
-                          xlabel="pole-circle radius ρ", ylabel="gain",
+        units = ("V/m", "V s/m", "V/A")      # gains on [z, dz, i]
+        return plot_sweep(radii, {f"g{j + 1} [{units[j]}]": gains[:, j] for j in range(3)},
+                          xlabel="pole-circle radius ρ [rad/s]", ylabel="gain [SI]",
                           title="Fig. 8.14: magnetic suspension gains vs ρ")
 
     figs = {"maglev_gains.png": gains_fig,

@@ -63,7 +63,7 @@ def accelerometer_case() -> CaseResult:
 
         return plot_time_histories(t, {f"y{i + 1}": h[:, i] for i in range(5)},
                                    title="Ex. 4.3a-type blow at mass 1 (eta = 0.1)",
-                                   ylabel="displacement per unit impulse")
+                                   ylabel="displacement per unit impulse [m/(N s)]")
 
     figs = {"accelerometer_signal.png": lambda: sensor.plot(),
             "accelerometer_impulse.png": impulse_fig}
