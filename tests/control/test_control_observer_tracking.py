@@ -135,7 +135,6 @@ def test_reference_dynamics_output_error_row_vanishes_generic():
 
 def test_integral_action_removes_constant_disturbance_offset():
     A, b, _ = maglev(n=2)
-    d = 0.1 / 0.01  # 0.1 V disturbance enters as b*0.1
     g = place(A, b, poles=butterworth_poles(3, radius=10.0))
     Acl = A - np.outer(b, g)
     offset = -np.linalg.solve(Acl, b * 0.1)[0]  # steady position error without integral
@@ -145,7 +144,6 @@ def test_integral_action_removes_constant_disturbance_offset():
     Aacl = Aa - np.outer(Ba, ga)
     xa = -np.linalg.solve(Aacl, Ba.ravel() * 0.1)
     assert abs(xa[1]) < 1e-12 and abs(xa[0]) > 0  # error moved to the integral state
-    del d
 
 
 def test_quintic_reference_boundary_conditions_and_derivatives():

@@ -1,5 +1,6 @@
 """Matched pole-zero (own) and ZOH against python-control and closed forms."""
 
+import control
 import numpy as np
 import pytest
 
@@ -19,7 +20,6 @@ def _pair(a, b):
 
 
 def test_matched_agrees_with_python_control_without_integrators():
-    control = pytest.importorskip("control")
     A = np.array([[0.0, 1.0, 0.0], [-4.0, -0.4, 1.0], [0.0, 0.0, -2.0]])
     B = np.array([[0.0], [0.0], [1.0]])
     C = np.array([[1.0, 0.3, 0.0]])
@@ -63,7 +63,6 @@ def test_matched_paper_model_low_frequency_and_mapping(modal, paper_gd):
 
 
 def test_zoh_agrees_with_python_control(modal):
-    control = pytest.importorskip("control")
     ss = modal.state_space(n_modes=4, form="paper")
     d = zoh(ss, dt=TS)
     ref = control.c2d(control.ss(ss.A, ss.B, ss.C, ss.D), TS, "zoh")
