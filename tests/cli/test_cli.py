@@ -66,20 +66,26 @@ def test_modes_and_run(cantilever, tmp_path):
     assert (out / "frf1_bode.png").stat().st_size > 1000
 
 
-@pytest.mark.parametrize("args,needle", [
-    (["frf", "{m}", "--input", "rihgt:V", "--output", "right:w", "--omega", "1:2:3"], "--input"),
-    (["frf", "{m}", "--input", "right", "--output", "right:w", "--omega", "1:2:3"], "STATION"),
-    (["frf", "{m}", "--input", "7:V", "--output", "right:w", "--omega", "1:2:3"], "out of range"),
-    (["frf", "{m}", "--input", "right:V", "--output", "right:w", "--omega", "1:2"], "MIN:MAX:POINTS"),
-    (["frequencies", "{m}", "--count", "0"], "positive integer"),
-    (["frequencies", "{m}"], "required"),
-    (["frequencies", "/nonexistent.yaml", "--count", "3"], "file not found"),
+@pytest.mark.parametrize("args,line", [
+    (["frf", "{m}", "--input", "rihgt:V", "--output", "right:w", "--omega", "1:2:3"],
+     "flexdyn frf: error: --input: station 'rihgt' is not an integer 0..1, 'left' or 'right'"),
+    (["frf", "{m}", "--input", "right", "--output", "right:w", "--omega", "1:2:3"],
+     "flexdyn frf: error: --input: expected STATION:V|M (e.g. right:V), got 'right'"),
+    (["frf", "{m}", "--input", "7:V", "--output", "right:w", "--omega", "1:2:3"],
+     "flexdyn frf: error: --input: station 7 is out of range 0..1 (the chain has 1 elements)"),
+    (["frf", "{m}", "--input", "right:V", "--output", "right:w", "--omega", "1:2"],
+     "flexdyn frf: error: --omega: expected MIN:MAX:POINTS, got '1:2'"),
+    (["frequencies", "{m}", "--count", "0"],
+     "flexdyn frequencies: error: argument --count: expected a positive integer, got '0'"),
+    (["frequencies", "{m}"],
+     "flexdyn frequencies: error: one of the arguments --count --omega-max is required"),
+    (["frequencies", "/nonexistent.yaml", "--count", "3"],
+     "flexdyn frequencies: error: /nonexistent.yaml: file not found"),
 ])
-def test_bad_arguments_exit_2_one_line(cantilever, args, needle):
-    r = run(*[a.format(m=cantilever) for a in args])
+def test_bad_arguments_exit_2_one_line(cantilever, args, line):
+    r = run(*[a.format(m=cantilever.name) for a in args], cwd=cantilever.parent)
     assert r.returncode == 2
-    assert needle in r.stderr
-    assert "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert r.stderr.strip().splitlines() == [line]
 
 
 def test_bad_model_exit_2_and_nothing_written(tmp_path):
