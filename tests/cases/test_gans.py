@@ -1,4 +1,5 @@
-"""The Gans (2015) cases against /work/shared/reference/gans-cases.md.
+"""The Gans (2015) cases against /work/shared/reference/gans-cases.md (its corrections are
+copied for the user into docs/sources.md).
 
 Each test names the gans-cases.md section it checks. Where the book misprints, the
 corrected value from gans-cases.md is asserted. Tolerances: half a unit in the last
@@ -123,9 +124,48 @@ def test_crane_observer_section_9_3():
                     rtol=6e-6)
     assert_allclose(n["observer gains k"], [24.9882, 89.9239, 199.348, -175.767, 107.548],
                     rtol=5e-6)
-    want = np.r_[butterworth_poles(5), n["fast pole (exact)"], -10 + 1j, -10 - 1j, -2, -3]
-    assert_allclose(np.sort_complex(n["combined eigenvalues"]), np.sort_complex(want),
-                    rtol=1e-7)
+    _check_combined_eigenvalues(n)
+
+
+def _check_combined_eigenvalues(n):
+    """The combined 10-state system has the gain poles (BW5, rho = 1) and the observer poles.
+
+    Honest tolerance: A - b g^T is far from normal (eigenvalue condition numbers kappa up
+    to 1.3e4), so its computed eigenvalues differ from the requested poles by up to
+    kappa x (backward error), 1.3e-7 with this machine's LAPACK, and a fixed rtol is
+    either too loose elsewhere or fails here. Two checks instead:
+    (1) each requested pole p is an exact eigenvalue of a matrix within 1e-13 ||M|| of
+        the computed block M: sigma_min(p I - M) (the gains place the poles up to rounding);
+    (2) each reported eigenvalue lies within the first-order perturbation bound
+        2 kappa_i (sigma_min(p_i I - M) + n eps ||M||) of its pole (simple eigenvalues)."""
+    import scipy.linalg as sl
+
+    from flexdyn.cases.gans.systems import ROTOMAG, TABLE_8_1, crane
+    from flexdyn.control.observer import combined_system
+
+    lin = crane(**TABLE_8_1, K=ROTOMAG["K"], R=ROTOMAG["R"], L=ROTOMAG["L"]).linearize(
+        np.zeros(5), [0.0])
+    cs = combined_system(lin.A, lin.B, C=[1.0, 0, 0, 0, 0], G=n["gains (BW5 rho=1)"],
+                         K=n["observer gains k"])
+    T = cs.triangular
+    blocks = {"gain": (T[:5, :5], butterworth_poles(5, radius=1.0)),
+              "observer": (T[5:, 5:], np.r_[n["fast pole (exact)"], -10 + 1j, -10 - 1j, -2, -3])}
+    reported = np.asarray(n["combined eigenvalues"])
+    assert reported.size == 10
+    used = np.zeros(10, bool)
+    for name, (M, poles) in blocks.items():
+        norm = np.linalg.norm(M, 2)
+        lam, left, right = sl.eig(M, left=True, right=True)
+        for p in poles:
+            backward = sl.svdvals(p * np.eye(5) - M)[-1]
+            assert backward <= 1e-13 * norm, (name, p, backward / norm)
+            i = np.argmin(np.abs(lam - p))
+            x, y = right[:, i] / np.linalg.norm(right[:, i]), left[:, i] / np.linalg.norm(left[:, i])
+            kappa = 1.0 / abs(np.vdot(y, x))
+            bound = 2 * kappa * (backward + 5 * np.finfo(float).eps * norm)
+            j = np.argmin(np.where(used, np.inf, np.abs(reported - p)))
+            assert abs(reported[j] - p) <= bound, (name, p, reported[j], bound)
+            used[j] = True
 
 
 def test_crane_quintic_reference_is_consistent():
