@@ -12,22 +12,18 @@ import math
 from pathlib import Path
 from typing import Annotated, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import Field, ValidationError
 
 from flexdyn.errors import InputError
+from flexdyn.io.schema import NonNeg, Pos, Real, StrictModel, Unit
 from flexdyn.io.yamlio import load_yaml
 
 __all__ = ["FeedforwardConfig", "load_config", "settings_from_config"]
 
-Pos = Annotated[float, Field(gt=0, allow_inf_nan=False, strict=True)]
-NonNeg = Annotated[float, Field(ge=0, allow_inf_nan=False, strict=True)]
-Real = Annotated[float, Field(allow_inf_nan=False, strict=True)]
-Unit = Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False, strict=True)]
 Method = Literal["steering", "steering_zoh", "stable_inversion", "dcp", "zpetc", "feedback"]
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+_Strict = StrictModel
 
 
 class LinkSpec(_Strict):

@@ -23,16 +23,15 @@ import math
 from pathlib import Path
 from typing import Literal, Optional
 
-from pydantic import BaseModel, ConfigDict, ValidationError, field_validator, model_validator
+from pydantic import ValidationError, field_validator, model_validator
 
 from flexdyn.errors import InputError
+from flexdyn.io.schema import Matrix, Real, StrictModel
 from flexdyn.io.yamlio import load_yaml
 from flexdyn.lumped._checks import pydantic_error
 from flexdyn.lumped.mck import MCKSystem
 
 __all__ = ["load_mck", "mck_from_dict"]
-
-Matrix = list[list[float]]
 
 
 def _finite_matrix(v):
@@ -45,11 +44,10 @@ def _finite_matrix(v):
     return v
 
 
-class _Chain(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=False)
-    masses: list[float]
-    springs: list[float]
-    dampers: Optional[list[float]] = None
+class _Chain(StrictModel):
+    masses: list[Real]
+    springs: list[Real]
+    dampers: Optional[list[Real]] = None
     ends: Literal["fixed-free", "fixed-fixed", "free-free", "free-fixed"] = "fixed-free"
 
     @field_validator("masses", "springs", "dampers")
@@ -60,8 +58,7 @@ class _Chain(BaseModel):
         return v
 
 
-class _ModelFile(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+class _ModelFile(StrictModel):
     name: Optional[str] = None
     M: Optional[Matrix] = None
     C: Optional[Matrix] = None

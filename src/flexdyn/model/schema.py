@@ -9,21 +9,16 @@ from __future__ import annotations
 import difflib
 from typing import Annotated, ClassVar, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import Field, ValidationError, model_validator
 
 from flexdyn.errors import ModelError
+from flexdyn.io.schema import NonNeg, Pos, Real, StrictModel
 from flexdyn.io.yamlio import YAML11_NUMBER
 
 __all__ = ["ModelFile", "validation_error_to_model_error", "yaml11_hint"]
 
-Pos = Annotated[float, Field(gt=0, allow_inf_nan=False, strict=True)]
-NonNeg = Annotated[float, Field(ge=0, allow_inf_nan=False, strict=True)]
-Real = Annotated[float, Field(allow_inf_nan=False, strict=True)]
 Boundary = Literal["clamped", "free", "pinned", "sliding"]
-
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+_Strict = StrictModel
 
 
 class CircleSpec(_Strict):

@@ -28,21 +28,18 @@ from pathlib import Path
 from typing import Annotated, Literal, Union
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import Field, ValidationError
 
 from flexdyn.errors import InputError
+from flexdyn.io.schema import Matrix, Real, StrictModel
 from flexdyn.io.yamlio import load_yaml
 
 __all__ = ["ProblemFile", "problem_from_dict", "load_problem"]
 
-Num = Annotated[float, Field(strict=True, allow_inf_nan=False)]
+Num = Real
 OptNum = Union[Num, None]
-Matrix = list[list[Num]]
 Vector = list[OptNum]
-
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True)
+_Strict = StrictModel
 
 
 class DynamicsSpec(_Strict):
