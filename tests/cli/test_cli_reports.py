@@ -115,3 +115,16 @@ def test_straight_arm_report_keeps_the_bending_conventions(files):
     frf = json.loads((files / "outc" / "frf1.json").read_text())
     assert (frf["model"], frf["units"], frf["transfer_function"]) == ("cant", "m/N",
                                                                       "w[1] / V[1]")
+
+
+def test_non_finite_frf_exits_3_with_a_status(files):
+    """A response that is not a finite number (here: overflow past 1e166 rad/s) was
+    printed as null in the JSON with exit 0."""
+    r = run("frf", "cant.yaml", "--input", "right:V", "--output", "right:w", "--omega",
+            "1:1e300:10", "--log", "--json", cwd=files)
+    assert r.returncode == 3
+    d = json.loads(r.stdout)
+    assert d["status"] == "overflow" and d["units"] == "m/N" and "re" not in d
+    assert r.stderr.strip().splitlines()[-1] == (
+        "flexdyn frf: numerical trouble: overflow: " + d["message"]
+        + " (use a lower --omega maximum)")

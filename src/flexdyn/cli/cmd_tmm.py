@@ -153,12 +153,24 @@ def _frequencies(args):
 
 
 def _frf(args):
+    import numpy as np
+
     from flexdyn.analysis.frf import frequency_response, omega_grid
 
     _check_plot(args.plot)
     omega = omega_grid(args.omega, log=args.log)
     chain = _load(args.model)
     res = frequency_response(chain, input=args.input, output=args.output, omega=omega)
+    bad = ~np.isfinite(res.response)
+    if bad.any():
+        from flexdyn.errors import NumericalError
+
+        message = (f"the response is not a finite number at {int(bad.sum())} of {bad.size} "
+                   f"frequencies (from omega = {res.omega[bad][0]:.4g} rad/s)")
+        if args.json:
+            print(json.dumps({"status": "overflow", "message": message, **res.describe()}))
+        raise NumericalError(message, status="overflow",
+                             advice="use a lower --omega maximum")
     if args.plot:
         from flexdyn.plotting.tmm import save
 
