@@ -166,8 +166,10 @@ def _impulse_section(chain, k, job, od, written, report):
     r = fn(chain, input=job.get("input", "right:V"), output=job.get("output", "right:w"),
            t_max=job["t_max"])
     tag = f"impulse{k}"
-    written.append(od.write_json(f"{tag}.json", {k2: v for k2, v in r.to_dict().items()
-                                                 if k2 != "error"}))
+    status = {"status": "unsafe" if r.unsafe else "ok", "message": r.unsafe,
+              "model": r.model_name, "label": r.label, "units": r.units}
+    written.append(od.write_json(f"{tag}.json", {**status, **{
+        k2: v for k2, v in r.to_dict().items() if k2 != "error"}}))
     P.save(r.plot(), od.path / f"{tag}.png")
     P.save(P.fft_samples(r), od.path / f"{tag}_samples.png")
     written += [od.target / f"{tag}.png", od.target / f"{tag}_samples.png"]
@@ -180,7 +182,8 @@ def _impulse_section(chain, k, job, od, written, report):
                f"rad/s. Peak {peak:.4g}, opposite peak {under:.4g} "
                f"({100 * abs(under / peak):.1f} % of the peak). **Error estimate** "
                f"{r.error_estimate:.2e} (for t >= {r.t_ref:.3g} s)"
-               + (f"; UNSAFE: {r.unsafe}" if r.unsafe else "") + ".", "",
+               + (f"; **UNSAFE**: {r.unsafe} -- do not use these numbers" if r.unsafe else "")
+               + ".", "",
                f"![{tag}]({tag}.png)", "", f"![{tag} samples]({tag}_samples.png)", ""]
 
 

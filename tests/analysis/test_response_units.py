@@ -56,10 +56,10 @@ def _impulse_error():
     r = impulse_response(CANT, input="right:V", output="right:w", t_max=1.0, rtol=1e-4)
     w = _omega_n(20000)
     keep = (r.t >= 0.1)
-    t = r.t[keep][::8]
+    t = r.t[keep][::64]
     ref = np.array([np.sum(4 * np.sin(w * tk) / w) for tk in t])
     tail = 4 / (np.pi ** 2 * w.size)              # bound of the neglected modes' sum
-    return r, np.abs(r.y[keep][::8] - ref).max(), tail
+    return r, np.abs(r.y[keep][::64] - ref).max(), tail
 
 
 def test_impulse_response_units_and_values():

@@ -56,18 +56,16 @@ def test_eigenvalue_table_is_in_rad_per_s(files):
 def test_unsafe_response_exits_3_with_a_json_status(files):
     """d8: an impulse response over 10000 s truncated at 165 rad/s (error estimate 8 % of
     the peak) exited 0 with a comment. Now: exit 3, one line, JSON status and no numbers."""
-    args = ("impulse", "cant.yaml", "--input", "right:V", "--output", "right:w", "--t-max",
-            "10000")
-    r = run(*args, cwd=files)
-    assert r.returncode == 3 and r.stdout == ""
-    line, = r.stderr.strip().splitlines()
-    assert line.startswith("flexdyn impulse: numerical trouble: unsafe: the impulse response "
-                           "is not trustworthy: truncation at 165 rad/s")
-    r = run(*args, "--json", cwd=files)
+    r = run("impulse", "cant.yaml", "--input", "right:V", "--output", "right:w", "--t-max",
+            "10000", "--json", cwd=files)
     assert r.returncode == 3
     d = json.loads(r.stdout)
     assert d["status"] == "unsafe" and d["units"] == "m/(N s)" and "t" not in d
-    assert d["message"] in r.stderr
+    line, = r.stderr.strip().splitlines()
+    assert line == (f"flexdyn impulse: numerical trouble: unsafe: {d['message']} (a shorter "
+                    "--t-max or a larger --rtol may help)")
+    assert d["message"].startswith("the impulse response is not trustworthy: truncation at "
+                                   "165 rad/s")
 
 
 def test_step_json_names_units(files):
