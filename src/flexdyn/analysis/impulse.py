@@ -96,6 +96,9 @@ class TimeResponse:
 
         return P.time_response(self, **kw)
 
+    def _repr_html_(self) -> str:  # Jupyter: tables and inline figures
+        return __import__("flexdyn.notebook", fromlist=["repr_html"]).repr_html(self)
+
 
 def per_second(units: str) -> str:
     """Units of an impulse response: those of the transfer function per second

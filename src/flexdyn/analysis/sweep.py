@@ -226,6 +226,9 @@ class Sweep:
         with OutputDir(out) as od:
             return into(od)
 
+    def _repr_html_(self) -> str:  # Jupyter: tables and inline figures
+        return __import__("flexdyn.notebook", fromlist=["repr_html"]).repr_html(self)
+
 
 def run_sweep(model, *, path, values, region, workers=None, scheduler=None,
               progress=True, progress_lines=False) -> Sweep:
