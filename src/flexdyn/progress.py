@@ -49,6 +49,10 @@ def progress(total: int | None, *, desc: str, enabled: bool | None = None,
     else:
         from tqdm import tqdm
 
+        # no monitor thread: a thread that does not block SIGTERM/SIGINT can take the
+        # signal away from the main thread, which then may not notice it while it waits
+        # (CPython only acts on a signal in the main thread)
+        tqdm.monitor_interval = 0
         disable = (not sys.stderr.isatty()) if enabled is None else (not enabled)
         bar = tqdm(total=total, desc=desc, disable=disable, file=sys.stderr, leave=False)
     try:

@@ -250,8 +250,14 @@ def test_two_runs_into_one_folder_do_not_mix(work):
                                "writing into this folder; wait for it to end or choose another "
                                "folder")
     finally:
+        workers = _children(a.pid)
         a.send_signal(signal.SIGTERM)
-        a.communicate(timeout=60)
+        try:
+            a.communicate(timeout=60)
+        except subprocess.TimeoutExpired:
+            for pid in [a.pid, *workers]:
+                os.kill(pid, signal.SIGKILL)
+            raise
     assert a.returncode == 143
     assert not (work / "o2").exists()          # the first command made it and was stopped
 
@@ -273,7 +279,15 @@ def test_a_signal_leaves_no_staging_folder_and_no_worker(work, sig, status, name
     else:
         p.send_signal(sig)
     t = time.perf_counter()
-    out, err = p.communicate(timeout=30)
+    try:
+        out, err = p.communicate(timeout=30)
+    except subprocess.TimeoutExpired:
+        for pid in [p.pid, *workers]:       # leave nothing running behind a failed test
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        raise
     elapsed = time.perf_counter() - t
     assert p.returncode == status
     assert err.strip().splitlines() == [f"flexdyn sweep: {'terminated' if status == 143 else 'interrupted'} "

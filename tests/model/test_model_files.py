@@ -118,3 +118,37 @@ def test_file_errors(tmp_path):
     p.write_text("- 1\n- 2\n")
     with pytest.raises(ModelError, match="must be a mapping"):
         load_model(p)
+
+
+EXACT = [
+    # a field of another element type is named as such (it used to suggest the look-alike
+    # 'polar_inertia_per_length', another quantity)
+    ("{type: beam, length: 0.5, EI: 1.0, mass_per_length: 1.0}",
+     "{type: beam, length: 0.5, EI: 1.0, mass_per_length: 1.0, rotary_inertia_per_length: 0.1}",
+     "m.yaml: elements[0] (beam): field 'rotary_inertia_per_length': unknown field for a beam; "
+     "it is a field of timoshenko_beam (allowed here: EA, EI, EI_z, GJ, axially_rigid, "
+     "damping_per_length, kelvin_voigt, length, mass_per_length, material, "
+     "polar_inertia_per_length, section, torsionally_rigid, type)"),
+    # YAML 1.1 number forms are strings in YAML 1.2: refused with a hint
+    ("length: 0.5, EI: 1.0,", "length: 0.5, EI: 1_000,",
+     "m.yaml: elements[0] (beam): field 'EI': must be a number (got '1_000'); write a plain "
+     "decimal number (model files follow YAML 1.2: '1_000', '0x10' and '1:30' are not "
+     "numbers)"),
+    ("{type: mass, mass: 0.3, inertia: 0.01}", "{type: mass, mass: 0x10, inertia: 0.01}",
+     "m.yaml: elements[2] (mass): field 'mass': must be a number (got '0x10'); write a plain "
+     "decimal number (model files follow YAML 1.2: '1_000', '0x10' and '1:30' are not "
+     "numbers)"),
+    ("{type: beam, length: 0.5, EI: 1.0, mass_per_length: 1.0}",
+     "{type: beam, length: 0.5, EI: 1.0, mass_per_length: 1.0, axially_rigid: yes}",
+     "m.yaml: elements[0] (beam): field 'axially_rigid': must be true or false (got 'yes') "
+     "(YAML 1.2: yes, no, on and off are strings)"),
+]
+
+
+@pytest.mark.parametrize("old,new,line", EXACT, ids=[e[2][22:60] for e in EXACT])
+def test_bad_input_exact_line(old, new, line):
+    text = ISSUE_FORM.replace(old, new, 1)
+    assert text != ISSUE_FORM
+    with pytest.raises(ModelError) as info:
+        load(text)
+    assert str(info.value) == line

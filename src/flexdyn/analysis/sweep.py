@@ -14,6 +14,7 @@ from __future__ import annotations
 import copy
 import os
 import re
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -114,13 +115,20 @@ def _task(args):
     return ev.values, ev.winding_number
 
 
+def _stop_signals():
+    import signal
+
+    return {signal.SIGINT, signal.SIGTERM}
+
+
 def _worker_init():
     """Workers leave SIGINT to the parent (no traceback per worker on Ctrl-C) and die
-    quietly on SIGTERM."""
+    quietly on SIGTERM; they start with both blocked (see :func:`_pool_map`)."""
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, _stop_signals())
 
 
 def _indexed_task(item):
@@ -128,20 +136,50 @@ def _indexed_task(item):
     return i, _task(task)
 
 
-def _pool_map(tasks, workers):
-    """Yield ``(index, result)`` as local worker processes finish them. On any exception
-    in the caller (an error, Ctrl-C, SIGTERM) the pool is terminated: no worker outlives
-    the command or keeps its pipes open."""
-    import multiprocessing
+@contextmanager
+def _worker_pool(workers):
+    """Local worker processes for the duration of a ``with`` block. On any exception in
+    the block (an error, Ctrl-C, SIGTERM) the pool is terminated by the ``with``
+    statement itself: no worker outlives the command or keeps its pipes open.
 
-    pool = multiprocessing.get_context().Pool(processes=min(workers, len(tasks)),
-                                               initializer=_worker_init)
+    SIGINT and SIGTERM are blocked while the pool starts, so that neither a worker (before
+    its initializer ran) nor the parent (before the pool exists) can be interrupted half
+    way; a signal that arrived meanwhile is delivered right after, inside the ``try`` (the
+    pool's own threads keep them blocked, so they never take a signal away from the main
+    thread)."""
+    import multiprocessing
+    import signal
+
+    pool = None
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _stop_signals())
     try:
-        yield from pool.imap_unordered(_indexed_task, list(enumerate(tasks)))
+        pool = multiprocessing.get_context().Pool(processes=workers, initializer=_worker_init)
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        yield pool
         pool.close()
     finally:
-        pool.terminate()
-        pool.join()
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        if pool is not None:
+            pool.terminate()
+            pool.join()
+
+
+def _as_completed(pool, tasks):
+    """Yield ``(index, result)`` as the workers finish the tasks."""
+    import multiprocessing
+
+    results = pool.imap_unordered(_indexed_task, list(enumerate(tasks)))
+    for _ in range(len(tasks)):
+        while True:
+            # a short timeout, not a blocking wait: a signal the kernel hands to another
+            # thread (tqdm's monitor, say) only sets a flag, which the main thread acts on
+            # when it next runs Python code
+            try:
+                item = results.next(timeout=0.2)
+                break
+            except multiprocessing.TimeoutError:
+                continue
+        yield item
 
 
 def track(steps):
@@ -306,9 +344,10 @@ def run_sweep(model, *, path, values, region, workers=None, scheduler=None,
                     results[i] = _task(t)
                     pb.update(1)
             else:
-                for i, r in _pool_map(tasks, n):
-                    results[i] = r
-                    pb.update(1)
+                with _worker_pool(min(n, len(tasks))) as pool:
+                    for i, r in _as_completed(pool, tasks):
+                        results[i] = r
+                        pb.update(1)
     eig = tuple(r[0] for r in results)
     return Sweep(path=path, values=values, eigenvalues=eig,
                  winding_numbers=tuple(int(r[1]) for r in results),

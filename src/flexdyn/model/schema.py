@@ -340,14 +340,16 @@ def _message(err, field):
         op = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<",
               "less_than_equal": "<="}[typ]
         bound = next(iter(ctx.values()), "")
-        if isinstance(bound, float) and bound.is_integer():
-            bound = int(bound)      # "must be > 0", not "> 0.0"
         return f"must be {op} {bound} (got {inp!r})"
     if typ in ("finite_number",):
         return f"must be finite (got {inp!r})"
     if typ in ("float_type", "float_parsing", "int_type", "int_parsing"):
         kind = "an integer" if typ.startswith("int") else "a number"
         return f"must be {kind} (got {inp!r})" + yaml11_hint(inp)
+    if typ in ("bool_type", "bool_parsing"):
+        hint = " (YAML 1.2: yes, no, on and off are strings)" if isinstance(inp, str) and \
+            inp.lower() in ("yes", "no", "on", "off", "y", "n") else ""
+        return f"must be true or false (got {inp!r}){hint}"
     if typ == "literal_error":
         return f"must be one of {ctx.get('expected', '')} (got {inp!r})"
     if typ == "value_error":
