@@ -58,6 +58,12 @@ SLOW = {
     ".venv/bin/python bench/bench_slew.py [--quick] [--no-peer]",
     ".venv/bin/python examples/lumped/crane_design.py",
 }
+# commands whose variants are chosen here: the full slew benchmark (with its peer) is
+# `make bench`'s job; the suite runs its quick form
+VARIANTS = {
+    ".venv/bin/python bench/bench_slew.py [--quick] [--no-peer]":
+        [".venv/bin/python bench/bench_slew.py --quick --no-peer"],
+}
 # placeholders a document uses in a generic command (not runnable as written)
 PLACEHOLDER = re.compile(r"\b(PROBLEM|MODEL|CONFIG|NAME)\.yaml\b")
 
@@ -141,7 +147,7 @@ def _cases():
 @pytest.mark.parametrize("doc,cmd", _cases())
 def test_shell_command_runs(doc, cmd, tmp_path):
     cwd = _scratch(tmp_path, doc)
-    for variant in _variants(cmd):
+    for variant in VARIANTS.get(cmd) or _variants(cmd):
         r = _run(_argv(variant), cwd)
         assert r.returncode == 0, f"{variant}\n{r.stderr[-3000:]}"
 
@@ -201,6 +207,7 @@ def test_every_command_is_run_or_excused():
                   for c in _commands(body)}
     assert set(NOT_RUN) <= documented, set(NOT_RUN) - documented
     assert SLOW <= documented, SLOW - documented
+    assert set(VARIANTS) <= documented, set(VARIANTS) - documented
     for cmd in documented - set(NOT_RUN):
         if not PLACEHOLDER.search(cmd):
             _argv(cmd)     # every documented program is one the suite knows how to run
