@@ -189,6 +189,7 @@ def test_transcript(doc, line, body, tmp_path):
         assert (r.stdout + r.stderr).strip() == expected.strip(), cmd
 
 
+@pytest.mark.slow
 def test_make_demo_command_runs(tmp_path):
     """The command of the Makefile's ``demo`` target, as written there."""
     text = (ROOT / "Makefile").read_text()

@@ -13,6 +13,7 @@ from flexdyn.io.schema import StrictModel
 from flexdyn.lumped.model_file import _ModelFile, mck_from_dict
 from flexdyn.model.files import chain_from_dict
 from flexdyn.model.schema import ModelFile
+from flexdyn.slew.arm_spec import ArmProblemFile
 from flexdyn.slew.spec import ProblemFile, problem_from_dict
 
 MODEL = "boundary: {left: clamped, right: free}\nelements:\n" \
@@ -28,7 +29,7 @@ LOADERS = {"model": (MODEL, lambda d: chain_from_dict(d, source="f.yaml")),
 
 
 def test_every_schema_has_the_one_base():
-    for cls in (ModelFile, _ModelFile, ProblemFile, FeedforwardConfig):
+    for cls in (ModelFile, _ModelFile, ProblemFile, ArmProblemFile, FeedforwardConfig):
         assert issubclass(cls, StrictModel)
         assert cls.model_config["extra"] == "forbid" and cls.model_config["strict"]
 
