@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 import time
 
-from flexdyn.cases.macchelli import macchelli_reference, macchelli_settings
+from flexdyn.cases.macchelli import PAPER_PD, macchelli_reference, macchelli_settings
 from flexdyn.errors import NumericalError
 from flexdyn.feedforward.study import run_study
 
@@ -30,17 +30,23 @@ METHODS = ("steering", "steering_zoh", "stable_inversion", "dcp", "zpetc", "feed
 
 
 def _cases():
+    # every case with the paper's tip PD (kp = 0.55, kd = 0.001) as its loop
     k = math.sqrt(1000.0)
-    yield "1 printed, (25), matched", macchelli_settings(reading="printed", methods=METHODS)
+    pd = (PAPER_PD,)
+    yield "1 printed, (25), matched", macchelli_settings(reading="printed", methods=METHODS,
+                                                        loops=pd)
     yield "2 printed, static form", macchelli_settings(reading="printed", form="static",
-                                                      methods=METHODS)
-    yield "3 steel, (25), Ts=5 ms", macchelli_settings(reading="steel", methods=METHODS)
+                                                      methods=METHODS, loops=pd)
+    yield "3 steel, (25), Ts=5 ms", macchelli_settings(reading="steel", methods=METHODS,
+                                                      loops=pd)
     # (the ZOH model of this case has unstable zeros at 1 + 2.5e-5: no steering_zoh)
     yield "4 steel, static, Ts=5 ms", macchelli_settings(
-        reading="steel", form="static", methods=tuple(m for m in METHODS if m != "steering_zoh"))
+        reading="steel", form="static", methods=tuple(m for m in METHODS if m != "steering_zoh"),
+        loops=pd)
     yield "5 steel, time-scaled", macchelli_settings(
         reading="steel", methods=METHODS, reference=macchelli_reference(time_scale=1 / k),
-        sampling_time=0.005 / k, kp=0.55 * 1000, kd=0.001 * k, settle=2.0 / k)
+        sampling_time=0.005 / k, settle=2.0 / k,
+        loops=({"kind": "tip_pd", "kp": PAPER_PD["kp"] * 1000, "kd": PAPER_PD["kd"] * k},))
 
 
 def main():
@@ -60,15 +66,18 @@ def main():
 
         def r(m, fb):
             try:
-                return st.metric(m, feedback=fb).rms_error
+                return st.metric(m, loop=st.default_loop if fb else None).rms_error
             except KeyError:
                 return float("nan")
+
+        loop = st.loops.get(st.default_loop, {})
 
         print(f"{name:<26} {r('steering', True):10.3e} {r('steering', False):10.3e} "
               f"{r('steering_zoh', False):10.3e} {r('dcp', False):10.3e} "
               f"{r('zpetc', False):9.2e} {r('feedback', True):10.3e} {st.rms_ratio():7.1f} "
               f"{st.epsilon:10.3g} {st.design.k_pre:6d} {st.validation.rel_rms_total:8.2e} "
-              f"{st.frequencies.modal_vs_tmm.max():8.1e} {st.spectral_radius:10.7f} {el:6.1f}")
+              f"{st.frequencies.modal_vs_tmm.max():8.1e} {loop.get('spectral_radius', float('nan')):10.7f} "
+              f"{el:6.1f}")
     print("\nconvergence of G~ to the transfer-matrix FRF (dimensionless; same for both readings):")
     print(st.convergence.table() if st.convergence is not None else "")
 
