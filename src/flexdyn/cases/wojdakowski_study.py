@@ -2,7 +2,7 @@
 
 :func:`run_study` returns plain rows; :func:`write_study` writes ``tables.md``,
 ``results.json`` and figures into an :class:`~flexdyn.io.output.OutputDir`.
-Thesis values as corrected in docs/slew.md (section "Thesis values and corrections").
+Thesis values as corrected in ``docs/sources.md``.
 """
 
 from __future__ import annotations
@@ -66,10 +66,10 @@ def _baselines() -> list:
     from flexdyn.slew.baselines import (computed_torque_3dof, computed_torque_dgm,
                                         input_shaping_3dof)
 
-    base = [computed_torque_3dof().as_dict() | {"plant": "3-DOF slew"}]
-    base += [input_shaping_3dof(kind=k).as_dict() | {"plant": "3-DOF slew"}
+    base = [computed_torque_3dof().to_dict() | {"plant": "3-DOF slew"}]
+    base += [input_shaping_3dof(kind=k).to_dict() | {"plant": "3-DOF slew"}
              for k in ("ZV", "ZVD", "EI")]
-    base += [computed_torque_dgm(dt=0.01).as_dict() | {"plant": "DGM nonlinear"}]
+    base += [computed_torque_dgm(dt=0.01).to_dict() | {"plant": "DGM nonlinear"}]
     return base
 
 
@@ -91,8 +91,7 @@ def _fmt(x, spec=".4g"):
 def format_tables(study) -> str:
     """Markdown tables: flexdyn's values beside the thesis'."""
     lines = ["# Wojdakowski (2015) slew study -- flexdyn values beside the thesis'", "",
-             "Thesis values as corrected in docs/slew.md (Thesis values and corrections). "
-             "Relative errors are "
+             "Thesis values as corrected in docs/sources.md. Relative errors are "
              "from independent propagation (exact ZOH, or CVODES 1e-12 on the nonlinear "
              "DGM).", "", "## Table 1 (3-DOF) and Table 2 (DGM)", "",
              "| case | t_f flexdyn | t_f thesis | ratio | status | solve s | final err | "

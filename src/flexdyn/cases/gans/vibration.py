@@ -63,7 +63,7 @@ def accelerometer_case() -> CaseResult:
 
         return plot_time_histories(t, {f"y{i + 1}": h[:, i] for i in range(5)},
                                    title="Ex. 4.3a-type blow at mass 1 (eta = 0.1)",
-                                   ylabel="displacement per unit impulse")
+                                   ylabel="displacement per unit impulse [m/(N s)]")
 
     figs = {"accelerometer_signal.png": lambda: sensor.plot(),
             "accelerometer_impulse.png": impulse_fig}
@@ -132,7 +132,7 @@ def double_pendulum_case() -> CaseResult:
                                              "double_pendulum_modes.png": lambda: r.plot()},
                       results={"modal": r, "run": run},
                       notes=("printed periods 11.6098 and 4.8089 are wrong (8.2094, 3.4004); "
-                             "Ex. 6.10's -2.3407j is -2.03407j (gans-cases.md).",))
+                             "Ex. 6.10's -2.3407j is -2.03407j (docs/sources.md).",))
 
 
 def triple_pendulum_case() -> CaseResult:
