@@ -10,8 +10,9 @@ sensitivities come from the entire characteristic function or the mode shapes' e
 
 from flexdyn.optimize.constraints import Bound, RegionConstraint
 from flexdyn.optimize.design import Design, Link, Variable
-from flexdyn.optimize.quantities import (FRFPeak, Frequency, Mass, SettlingTime, SlewTime,
-                                         StaticDeflection, TipInertia, WeightedSum)
+from flexdyn.optimize.quantities import (Field, FRFPeak, Frequency, Mass, MemberMass, Ratio,
+                                         SettlingTime, SlewTime, StaticDeflection, TipInertia,
+                                         WeightedSum)
 from flexdyn.optimize.result import OptimizationResult
 from flexdyn.optimize.sensitivity import (RootSensitivity, contour_gradients,
                                           energy_gradients, frequency_gradients)
@@ -20,7 +21,7 @@ from flexdyn.optimize.spec import load_study, study_from_dict
 from flexdyn.optimize.study import Objective, Study
 
 __all__ = ["Study", "Objective", "Variable", "Link", "Design", "Bound", "RegionConstraint",
-           "Mass", "TipInertia", "Frequency", "SettlingTime", "StaticDeflection", "FRFPeak",
+           "Mass", "MemberMass", "Field", "Ratio", "TipInertia", "Frequency", "SettlingTime", "StaticDeflection", "FRFPeak",
            "SlewTime", "WeightedSum", "optimize", "OptimizationResult", "load_study",
            "study_from_dict", "RootSensitivity", "contour_gradients", "energy_gradients",
            "frequency_gradients"]

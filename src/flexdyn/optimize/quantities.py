@@ -5,6 +5,9 @@ certified analyses), its gradient with respect to the design variables, and a
 certificate (how the value is known). Quantities:
 
 * ``mass`` -- total mass (kg): members ``rhoA L``, point masses, rigid bodies;
+* ``member_mass`` -- the distributed members' mass only (the structure a design sizes);
+* ``field PATH`` / ``ratio [A, B]`` -- a model field's value, or the ratio of two (e.g. a
+  tube's wall to its radius, for a local-buckling limit); exact, linear in the links;
 * ``tip_inertia`` -- moment of inertia (kg m^2) about the left end of the whole arm
   moving as one rigid body (what a base joint drives: members ``int rhoA x^2 + rhoI``,
   masses ``m x^2 + J``, rigid bodies ``m x_cg^2 + J_cg``);
@@ -30,7 +33,7 @@ import numpy as np
 from flexdyn.errors import InputError, NumericalError
 from flexdyn.optimize.point import stencil_gradient
 
-__all__ = ["Quantity", "Mass", "TipInertia", "Frequency", "SettlingTime",
+__all__ = ["Quantity", "Mass", "MemberMass", "Field", "Ratio", "TipInertia", "Frequency", "SettlingTime",
            "StaticDeflection", "FRFPeak", "SlewTime", "WeightedSum", "chain_mass",
            "chain_tip_inertia"]
 
@@ -104,6 +107,92 @@ class Mass(Quantity):
 
     def gradient(self, pt):
         return stencil_gradient(pt.design, pt.x, chain_mass)
+
+
+def chain_member_mass(chain) -> float:
+    """Mass (kg) of the distributed members only."""
+    from flexdyn.model.elements import Member
+
+    return sum(el.mass_per_length * el.length for el in _elements_flat(chain.elements)
+               if isinstance(el, Member))
+
+
+@dataclass(frozen=True)
+class MemberMass(Quantity):
+    """Mass of the distributed members (kg): the structure, without lumped masses."""
+
+    label = "member_mass"
+    unit = "kg"
+
+    def value(self, pt):
+        return chain_member_mass(pt.chain()), {"method": "sum of rhoA L over the members "
+                                               "(exact)"}
+
+    def gradient(self, pt):
+        return stencil_gradient(pt.design, pt.x, chain_member_mass)
+
+
+def _field_value(design, x, path):
+    from flexdyn.optimize.design import _walk
+
+    vals = design.values(x)
+    if path in vals:
+        return vals[path]
+    parent, key = _walk(design.model, path, "field")
+    return float(parent[key])
+
+
+def _field_gradient(design, x, path):
+    # variables and links are affine in x: unit differences are exact
+    base = _field_value(design, x, path)
+    g = np.zeros(design.n)
+    for i in range(design.n):
+        y = np.array(x, float)
+        y[i] += 1.0
+        g[i] = _field_value(design, y, path) - base
+    return g
+
+
+@dataclass(frozen=True)
+class Field(Quantity):
+    """The value of a numeric model field (a variable, a link or a fixed field)."""
+
+    path: str
+    unit = ""
+
+    @property
+    def label(self):
+        return f"field {self.path}"
+
+    def value(self, pt):
+        return _field_value(pt.design, pt.x, self.path), {"method": "model field (exact)"}
+
+    def gradient(self, pt):
+        return _field_gradient(pt.design, pt.x, self.path)
+
+
+@dataclass(frozen=True)
+class Ratio(Quantity):
+    """``field(numerator) / field(denominator)``."""
+
+    numerator: str
+    denominator: str
+    unit = ""
+
+    @property
+    def label(self):
+        return f"ratio {self.numerator} / {self.denominator}"
+
+    def value(self, pt):
+        a = _field_value(pt.design, pt.x, self.numerator)
+        b = _field_value(pt.design, pt.x, self.denominator)
+        return a / b, {"method": "ratio of model fields (exact)"}
+
+    def gradient(self, pt):
+        a = _field_value(pt.design, pt.x, self.numerator)
+        b = _field_value(pt.design, pt.x, self.denominator)
+        return (_field_gradient(pt.design, pt.x, self.numerator) / b
+                - a / b**2 * _field_gradient(pt.design, pt.x, self.denominator))
 
 
 @dataclass(frozen=True)

@@ -16,40 +16,82 @@ import numpy as np
 
 from flexdyn.errors import FlexdynError, InputError
 
-__all__ = ["write_report", "baseline_sweep", "BaselineSweep"]
+__all__ = ["write_report", "baseline_sweeps", "BaselineSweep"]
 
 
 def _fmt(v, p=6):
     return "–" if v is None else f"{v:.{p}g}"
 
 
+def _baseline_task(args):
+    """One baseline design: evaluate it, or re-optimize the ``tune`` variables."""
+    from flexdyn.optimize.solver import least_violation
+
+    study, tuned = args
+    try:
+        if tuned:
+            # the tuned variables (gains) do not change the objective of a sizing study:
+            # the question is whether any tuning meets every requirement
+            ev = least_violation(study)
+            feasible = ev.max_violation <= study.feasibility_tolerance
+            values = dict(zip(study.design.paths, ev.x.tolist()))
+        else:
+            ev = study.evaluate()
+            feasible = ev.max_violation <= study.feasibility_tolerance
+            values = {}
+        return {"objective": ev.objective, "feasible": feasible, "tuned": values,
+                "entries": [(e.name, e.value) for e in ev.entries],
+                "most_violated": ev.most_violated.name if ev.most_violated else None}
+    except FlexdynError as exc:
+        return {"objective": None, "feasible": False, "tuned": {}, "entries": [],
+                "most_violated": f"not evaluated: {exc}"}
+
+
 class BaselineSweep:
-    """Every requirement along a one-parameter sweep of the original model."""
+    """Every requirement along a one-parameter sweep of the original model.
 
-    def __init__(self, study, *, path, values, label="baseline sweep", chosen=None):
-        from flexdyn.optimize.design import Design, Variable
+    With ``tune`` (paths of study variables, e.g. the gains), each sweep design has those
+    variables chosen to minimize its largest requirement violation (bounds from the study,
+    start at ``start``, by default the study's start; every other field as in the model
+    file; at most ``max_iterations`` iterations): a sweep design counts as feasible when
+    some tuning meets every requirement. Runs on ``workers`` local processes.
+    """
 
-        self.path, self.values, self.label, self.chosen = path, list(values), label, chosen
-        lo, hi = min(self.values), max(self.values)
-        pad = 1e-9 * max(abs(lo), abs(hi), 1.0) + 1e-12
-        d = study.design
-        self.design = Design(model=d.original_model, variables=[Variable(
-            path=path, lower=lo - pad, upper=hi + pad, start=self.values[0])], source=d.source)
+    def __init__(self, study, *, path, values, label="baseline sweep", chosen=None,
+                 tune=(), start=None, max_iterations=40, workers=None):
         from dataclasses import replace
 
-        self.study = replace(study, design=self.design)
-        self.rows = []
+        from flexdyn.analysis.sweep import set_path
+        from flexdyn.optimize.design import Design, Variable
+        from flexdyn.optimize.pareto import map_tasks
+
+        self.path, self.values, self.label, self.chosen = path, list(values), label, chosen
+        self.tune = list(tune)
+        d = study.design
+        by_path = {v.path: v for v in d.variables}
+        for p in self.tune:
+            if p not in by_path:
+                raise InputError(f"{p!r} is not a study variable", item="compare",
+                                 field="tune")
+        start = dict(start or {})
+        sub = replace(study, max_iterations=min(study.max_iterations, max_iterations))
+        tasks = []
         for v in self.values:
-            try:
-                ev = self.study.evaluate(np.array([v]))
-                self.rows.append({"value": v, "objective": ev.objective,
-                                  "feasible": ev.max_violation <= study.feasibility_tolerance,
-                                  "entries": [(e.name, e.value) for e in ev.entries],
-                                  "most_violated": (ev.most_violated.name
-                                                    if ev.most_violated else None)})
-            except FlexdynError as exc:
-                self.rows.append({"value": v, "objective": None, "feasible": False,
-                                  "entries": [], "most_violated": f"not evaluated: {exc}"})
+            if self.tune:
+                model = set_path(d.original_model, path, float(v))
+                variables = [replace(by_path[p], start=start.get(p, by_path[p].start))
+                             for p in self.tune]
+                design = Design(model=model, variables=variables, source=d.source)
+            else:
+                lo, hi = min(self.values), max(self.values)
+                pad = 1e-9 * max(abs(lo), abs(hi), 1.0) + 1e-12
+                design = Design(model=d.original_model, variables=[Variable(
+                    path=path, lower=lo - pad, upper=hi + pad, start=float(v))],
+                    source=d.source)
+            tasks.append((replace(sub, design=design), bool(self.tune)))
+        rows = map_tasks(_baseline_task, tasks, workers=workers,
+                         desc=f"compare {path}")
+        self.rows = [{"value": v, **r} for v, r in zip(self.values, rows)]
 
     def best(self, sense="minimize"):
         ok = [r for r in self.rows if r["feasible"]]
@@ -63,16 +105,22 @@ class BaselineSweep:
 
     def to_dict(self):
         return {"path": self.path, "label": self.label, "rows": self.rows,
-                "chosen": self.chosen}
+                "chosen": self.chosen, "tune": self.tune}
 
 
-def baseline_sweep(study):
-    """The study's ``compare`` sweep (or None)."""
+def baseline_sweeps(study, *, start=None, workers=None):
+    """The study's ``compare`` sweeps: as in the model file, and (with ``tune``) re-tuned."""
     spec = study.report.get("compare")
     if not spec:
-        return None
-    return BaselineSweep(study, path=spec["path"], values=spec["values"],
-                         label=spec.get("label", "baseline sweep"), chosen=spec.get("chosen"))
+        return []
+    kw = dict(path=spec["path"], values=spec["values"], chosen=spec.get("chosen"),
+              workers=workers)
+    out = [BaselineSweep(study, label=spec.get("label", "baseline sweep"), **kw)]
+    if spec.get("tune"):
+        out.append(BaselineSweep(study, label=spec.get("label", "baseline sweep") +
+                                 ", with " + ", ".join(spec["tune"]) + " re-tuned",
+                                 tune=spec["tune"], start=start, **kw))
+    return out
 
 
 def _req_table(result):
@@ -174,43 +222,57 @@ def _step_section(result, od, x0, x1):
             f"{r0.y[-1]:.6g} and {r1.y[-1]:.6g} {r1.units}."]
 
 
-def _compare_section(result, od):
-    base = baseline_sweep(result.study)
-    if base is None:
+def _compare_section(result, od, workers=None):
+    sweeps = baseline_sweeps(result.study, start=result.variables, workers=workers)
+    if not sweeps:
         return []
-    od.write_json("comparison.json", base.to_dict())
     q = result.study.objective.quantity
-    lines = ["", f"## Against the {base.label}", "",
-             f"| {base.path} | {q.label} [{q.unit}] | meets every requirement | most violated |",
-             "|---|---|---|---|"]
-    for r in base.rows:
-        lines.append(f"| {r['value']:.6g} | {_fmt(r['objective'])} | "
-                     f"{'yes' if r['feasible'] else 'no'} | {r['most_violated'] or '–'} |")
-    best = base.best(result.study.objective.sense)
     opt = result.objective
-    lines.append("")
-    if best is not None:
-        saving = (best["objective"] - opt) / best["objective"]
-        lines.append(f"Best design of the sweep that meets every requirement: {base.path} = "
-                     f"{best['value']:.6g}, {q.label} {best['objective']:.6g} {q.unit}. The "
-                     f"optimum ({opt:.6g} {q.unit}) saves {100 * saving:.1f} % against it.")
-    else:
-        lines.append("No design of the sweep meets every requirement.")
-    if base.chosen is not None:
-        r = base.row_at(base.chosen)
-        saving = (r["objective"] - opt) / r["objective"]
-        lines.append(f"The source's chosen design ({base.path} = {r['value']:.6g}: "
-                     f"{q.label} {r['objective']:.6g} {q.unit}) "
-                     + ("meets every requirement" if r["feasible"] else
-                        f"misses '{r['most_violated']}'")
-                     + f"; the optimum is {100 * saving:.1f} % lighter."
-                     if q.label == "mass" else f"; the optimum differs by {100 * saving:.1f} %.")
-    result_cmp = {"best": best, "optimum": opt}
-    od.write_json("comparison_summary.json", result_cmp)
+    minimize = result.study.objective.sense == "minimize"
+    lines, summary = [], []
+    for base in sweeps:
+        lines += ["", f"## Against the {base.label}", "",
+                  f"| {base.path} | {q.label} [{q.unit}] | meets every requirement | "
+                  "most violated |" + (" tuned |" if base.tune else ""),
+                  "|---|---|---|---|" + ("---|" if base.tune else "")]
+        for r in base.rows:
+            tuned = (" " + ", ".join(f"{v:.4g}" for v in r["tuned"].values()) + " |"
+                     if base.tune else "")
+            lines.append(f"| {r['value']:.6g} | {_fmt(r['objective'])} | "
+                         f"{'yes' if r['feasible'] else 'no'} | {r['most_violated'] or '–'} |"
+                         + tuned)
+        best = base.best(result.study.objective.sense)
+        lines.append("")
+        entry = {"label": base.label, "best": best, "optimum": opt, "saving": None}
+        if best is not None:
+            saving = (best["objective"] - opt) / best["objective"]
+            if not minimize:
+                saving = -saving
+            entry["saving"] = saving
+            lines.append(f"Best design of the sweep that meets every requirement: {base.path} "
+                         f"= {best['value']:.6g}, {q.label} {best['objective']:.6g} {q.unit}. "
+                         f"The optimum ({opt:.6g} {q.unit}) "
+                         + (f"saves {100 * saving:.1f} % against it." if minimize else
+                            f"improves on it by {100 * saving:.1f} %."))
+        else:
+            lines.append("No design of the sweep meets every requirement.")
+        if base.chosen is not None:
+            r = base.row_at(base.chosen)
+            ch = (r["objective"] - opt) / r["objective"]
+            verdict = ("meets every requirement" if r["feasible"] else
+                       f"misses '{r['most_violated']}'")
+            lines.append(f"The source's chosen design ({base.path} = {r['value']:.6g}, "
+                         f"{q.label} {r['objective']:.6g} {q.unit}) {verdict}; the optimum "
+                         f"differs from it by {-100 * ch:+.1f} % in {q.label}.")
+            entry["chosen"] = r
+        summary.append(entry)
+        base_dict = base.to_dict()
+        summary[-1]["rows"] = base_dict["rows"]
+    od.write_json("comparison.json", summary)
     return lines
 
 
-def write_report(result, od):
+def write_report(result, od, *, workers=None):
     """Write ``report.md`` and its figures into the output staging directory ``od``."""
     study = result.study
     d = study.design
@@ -246,7 +308,7 @@ def write_report(result, od):
         lines += _step_section(result, od, x0, x1)
     except InputError:
         raise
-    lines += _compare_section(result, od)
+    lines += _compare_section(result, od, workers)
     grads = []
     for c in result.constraints:
         g = c["certificate"].get("gradient")

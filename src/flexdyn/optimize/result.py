@@ -104,6 +104,7 @@ class OptimizationResult:
     x: np.ndarray = field(repr=False, compare=False)
     kkt_residual: float | None = None
     recheck_ok: bool | None = None
+    final_evaluation: object = field(default=None, repr=False, compare=False)
 
     @property
     def feasible(self) -> bool:
@@ -167,7 +168,7 @@ class OptimizationResult:
 
         return P.convergence(self, **kw)
 
-    def write(self, out, *, report: bool = True):
+    def write(self, out, *, report: bool = True, workers=None):
         """Write ``optimal.yaml`` (optimal results only), ``result.json``, ``history.json``,
         ``convergence.png`` and ``report.md`` with the start-versus-optimum figures."""
         from flexdyn.io.output import OutputDir
@@ -181,7 +182,7 @@ class OptimizationResult:
             od.write_json("history.json", self.history)
             P.save(self.plot(), od.path / "convergence.png")
             if report:
-                write_report(self, od)
+                write_report(self, od, workers=workers)
         return od.target
 
 
@@ -211,7 +212,7 @@ def build_result(study, prob, u, ev, *, status, message, iterations, multipliers
                               objective=float(ev.objective), constraints=cons,
                               iterations=iterations, history=list(prob.history), start=start,
                               study=study, x=np.array(x), kkt_residual=kkt_residual,
-                              recheck_ok=ok)
+                              recheck_ok=ok, final_evaluation=ev)
 
 
 def _isfinite(v):

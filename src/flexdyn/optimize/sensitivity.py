@@ -47,7 +47,7 @@ __all__ = ["RootSensitivity", "contour_gradients", "energy_gradients", "clusters
            "frequency_gradients"]
 
 _N = 32
-_CONV_TOL = 1e-8
+_CONV_TOL = 1e-5
 
 
 @dataclass(frozen=True)
@@ -185,7 +185,7 @@ def contour_gradients(design, x, roots, *, region, variant=None, indices=None,
             circ = [(c, 0.5 * rho, m) for c, rho, m in circ]
             continue
         steps = design.steps(x)
-        conv_ok = True
+        half = [np.zeros(n, complex) for _ in circ]
         for i in range(n):
             h = steps[i]
             for _ in range(3):
@@ -195,20 +195,22 @@ def contour_gradients(design, x, roots, *, region, variant=None, indices=None,
                     g += wk * ((lak - la0) + 1j * np.angle(phk / ph0))
                 moved = 0.0
                 for gi, (c, rho, m) in enumerate(circ):
-                    gg = g[gi * _N:(gi + 1) * _N]
-                    d = -(rho / _N) * np.sum(e * gg)
-                    d2 = -(2 * rho / _N) * np.sum((e * gg)[::2])
-                    grads[gi][i] = d
-                    rel = abs(d - d2) / max(abs(d), 1e-300)
-                    certs[gi].setdefault("convergence", 0.0)
-                    if abs(d) > 1e-14 * abs(c) / max(abs(x[i]), 1e-300):
-                        certs[gi]["convergence"] = max(certs[gi]["convergence"], rel)
-                        if rel > _CONV_TOL:
-                            conv_ok = False
-                    moved = max(moved, abs(d) / m * h / rho)
+                    gg = e * g[gi * _N:(gi + 1) * _N]
+                    grads[gi][i] = -(rho / _N) * np.sum(gg)
+                    half[gi][i] = -(2 * rho / _N) * np.sum(gg[::2])
+                    moved = max(moved, abs(grads[gi][i]) / m * h / rho)
                 if moved < 0.02:
                     break
                 h *= 0.1
+        # the N/2-point rule's error, relative to the largest derivative of the cluster;
+        # the trapezoidal rule converges geometrically, so the N-point error is about
+        # its square
+        conv_ok = True
+        for gi in range(len(circ)):
+            big = max(float(np.max(np.abs(grads[gi]))), 1e-300)
+            err = float(np.max(np.abs(grads[gi] - half[gi]))) / big
+            certs[gi]["half_rule_difference"] = err
+            conv_ok = conv_ok and err <= _CONV_TOL
         if conv_ok:
             break
         circ = [(c, 0.5 * rho, m) for c, rho, m in circ]

@@ -25,9 +25,7 @@ import sys
 
 import numpy as np
 
-from flexdyn.errors import InputError
-
-__all__ = ["optimize"]
+__all__ = ["optimize", "least_violation", "stderr_progress"]
 
 _ACTIVE = 1e-6
 
@@ -175,7 +173,7 @@ def _kkt(prob, ev, u):
     return mu, float(res / max(np.linalg.norm(g), 1e-300))
 
 
-def optimize(study, *, progress=None, start=None):
+def optimize(study, *, progress=None, start=None, feasibility_phase=True):
     """Solve ``study``; returns an :class:`~flexdyn.optimize.result.OptimizationResult`.
 
     Parameters
@@ -187,12 +185,12 @@ def optimize(study, *, progress=None, start=None):
         line per iterate.
     start : array, optional
         Start design (default: the variables' ``start``).
+    feasibility_phase : bool
+        When the solver ends infeasible, minimize the largest violation before declaring
+        the study infeasible (and restart from a feasible point if one is found).
     """
     from flexdyn.optimize.result import build_result
 
-    if start is not None:
-        from dataclasses import replace
-        study = replace(study, design=study.design)
     prob = _Problem(study, progress)
     u0 = prob.u_of(study.design.start if start is None else start)
     prob.record(u0, "start")
@@ -203,7 +201,7 @@ def optimize(study, *, progress=None, start=None):
     iterations = nit
     ev = prob.at(u)
     feas_tol = study.feasibility_tolerance
-    if ev.max_violation > feas_tol:
+    if ev.max_violation > feas_tol and feasibility_phase:
         uf, _, nit_f, _ = _scipy(prob, u, "slsqp", max_iter, tol, feas=True)
         iterations += nit_f
         evf = prob.at(uf)
@@ -237,6 +235,21 @@ def optimize(study, *, progress=None, start=None):
                         multipliers=mu, kkt_residual=resid)
 
 
+def least_violation(study, *, progress=None):
+    """The design of least largest scaled violation from the study's start (phase 1 only).
+
+    Returns the :class:`~flexdyn.optimize.study.Evaluation` there; the study is feasible
+    (locally) when its ``max_violation`` is within ``study.feasibility_tolerance``.
+    """
+    prob = _Problem(study, progress)
+    u0 = prob.u_of(study.design.start)
+    if prob.at(u0).max_violation <= study.feasibility_tolerance:
+        return prob.at(u0)
+    u, _, _, _ = _scipy(prob, u0, "slsqp", study.max_iterations, study.tolerance, feas=True)
+    best = min((prob.at(u), prob.at(u0)), key=lambda e: e.max_violation)
+    return best
+
+
 def stderr_progress(entry, *, file=None):
     """One line per iterate on stderr."""
     f = file or sys.stderr
@@ -247,6 +260,3 @@ def stderr_progress(entry, *, file=None):
             f"{'' if entry['recheck'] else ', CERTIFICATE MISMATCH'}\n")
     f.flush()
 
-
-def _unused():  # pragma: no cover
-    raise InputError("")

@@ -19,7 +19,8 @@ Form (every number checked finite, nothing evaluated; paths use the ``sweep`` sy
       - {quantity: mass, max: 12.0}
     solver: {method: slsqp, max_iterations: 100, tolerance: 1.0e-10}
 
-QUANTITY: ``mass``, ``tip_inertia``, ``{frequency: k, variant: ...}``,
+QUANTITY: ``mass``, ``member_mass``, ``tip_inertia``, ``{frequency: k, variant: ...}``,
+``{field: PATH}``, ``{ratio: [PATH, PATH]}``,
 ``{settling_time: {region: R}}``, ``{static_deflection: ...}``, ``{frf_peak: ...}``,
 ``{slew: ...}`` or ``{sum: [{weight: w, of: QUANTITY}, ...]}``. A validation error is
 one line naming the file, the item and the field (exit status 2 on the command line).
@@ -103,6 +104,7 @@ class CompareSpec(_Strict):
     sweep: str
     label: str = "baseline sweep"
     chosen: Num | None = None
+    tune: list[str] = []
 
 
 class StudyFile(_Strict):
@@ -173,7 +175,8 @@ def _band(text, item):
     return (float(grid[0]), float(grid[-1])), int(grid.size)
 
 
-_QKEYS = ("frequency", "settling_time", "static_deflection", "frf_peak", "slew", "sum")
+_QKEYS = ("frequency", "settling_time", "static_deflection", "frf_peak", "slew", "sum",
+          "field", "ratio")
 
 
 def _validate(model, data, item):
@@ -191,6 +194,8 @@ def quantity_from(spec, item):
         return Q.Mass()
     if spec == "tip_inertia":
         return Q.TipInertia()
+    if spec == "member_mass":
+        return Q.MemberMass()
     if isinstance(spec, str):
         raise InputError(f"unknown quantity {spec!r} (expected mass, tip_inertia or a mapping "
                          f"with one of {', '.join(_QKEYS)})", item=item)
@@ -222,6 +227,16 @@ def quantity_from(spec, item):
     if rest:
         raise InputError("unknown field", item=item, field=sorted(rest)[0])
     body = spec[key]
+    if key == "field":
+        if not isinstance(body, str):
+            raise InputError(f"expected a path (got {body!r})", item=item, field="field")
+        return Q.Field(path=body)
+    if key == "ratio":
+        if not (isinstance(body, list) and len(body) == 2 and all(isinstance(p, str)
+                                                                  for p in body)):
+            raise InputError(f"expected [NUMERATOR_PATH, DENOMINATOR_PATH] (got {body!r})",
+                             item=item, field="ratio")
+        return Q.Ratio(numerator=body[0], denominator=body[1])
     if key == "settling_time":
         r = _validate(RegionSpec, body, item)
         return Q.SettlingTime(region=parse_region(r.region, item=item,
@@ -368,7 +383,8 @@ def study_from_dict(data, *, source: str = "<study>", base_dir: str | Path | Non
             except InputError as exc:
                 raise InputError(exc.message, item="compare", field="sweep") from None
             report["compare"] = {"path": path, "values": [float(v) for v in values],
-                                 "label": spec.compare.label, "chosen": spec.compare.chosen}
+                                 "label": spec.compare.label, "chosen": spec.compare.chosen,
+                                 "tune": list(spec.compare.tune)}
     except InputError as exc:
         raise exc.with_source(source) from None
     return Study(design=design, objective=objective, constraints=tuple(constraints),
