@@ -1,0 +1,164 @@
+"""Quantities and variants against closed forms; the energy module against the certified
+frequencies; the Python study form against the YAML one."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from flexdyn.analysis.frequencies import natural_frequencies
+from flexdyn.analysis.modes import mode_shapes
+from flexdyn.optimize import (Bound, Design, Frequency, Link, Mass, Objective, SettlingTime,
+                              SlewTime, Study, TipInertia, Variable, optimize, study_from_dict)
+from flexdyn.optimize.energies import ShapeEnergy, quadrature_points
+from flexdyn.optimize.point import Point
+
+ARM = {"name": "arm", "boundary": {"left": "pinned", "right": "free"},
+       "elements": [{"type": "joint", "to": "ground", "controller": {"kp": 100.0, "kd": 10.0}},
+                    {"type": "beam", "length": 1.0, "EI": 50.0, "mass_per_length": 1.0,
+                     "kelvin_voigt": 1e-4},
+                    {"type": "mass", "mass": 0.5, "inertia": 0.0}]}
+
+
+def _pt(model=ARM, path="elements[1].EI"):
+    d = Design(model=model, variables=[Variable(path=path, lower=10, upper=200)])
+    return Point(d, d.start)
+
+
+def test_tip_inertia_and_mass_closed_forms():
+    pt = _pt()
+    assert TipInertia().value(pt)[0] == pytest.approx(1.0 / 3.0 + 0.5, rel=1e-15)
+    assert Mass().value(pt)[0] == pytest.approx(1.5, rel=1e-15)
+
+
+def test_variants_locked_and_free_are_the_clamped_and_pinned_structures():
+    """Locked: a clamped-free beam with a tip mass; free: pinned-free (one rigid mode).
+    References: the frequency equations of the clamped-free beam with a tip mass and of the
+    pinned-free beam with a tip mass (derived in the test), by brentq."""
+    pt = _pt()
+    a = 0.5 / 1.0                                 # tip mass / beam mass
+
+    def locked(b):
+        return 1 + math.cos(b) * math.cosh(b) + a * b * (math.cos(b) * math.sinh(b)
+                                                         - math.sin(b) * math.cosh(b))
+
+    def free(b):
+        # pinned-free with a tip mass, derived here: w = A sin bx + B sinh bx (w = M = 0 at
+        # the pin), M(L) = 0 and the tip shear balance EI w''' + m omega^2 w = 0
+        return (math.cos(b) * math.sinh(b) - math.sin(b) * math.cosh(b)
+                - 2 * a * b * math.sin(b) * math.sinh(b))
+    b_l = brentq(locked, 0.5, 1.8751)
+    grid = np.linspace(0.1, 4.0, 400)
+    i = next(i for i in range(399) if np.sign(free(grid[i])) != np.sign(free(grid[i + 1])))
+    b_f = brentq(free, grid[i], grid[i + 1], xtol=1e-15)
+    w = lambda b: b * b * math.sqrt(50.0 / 1.0)  # noqa: E731
+    assert Frequency(k=1, variant="locked").value(pt)[0] == pytest.approx(w(b_l), rel=1e-12)
+    v, cert = Frequency(k=1, variant="free").value(pt)
+    assert v == pytest.approx(w(b_f), rel=1e-12) and cert["rigid_body_modes"] == 1
+    with pytest.raises(Exception, match="damped"):
+        Frequency(k=1).value(pt)
+
+
+def test_settling_time_is_four_over_the_slowest_decay():
+    from flexdyn.analysis.eigenvalues import eigenvalues
+
+    pt = _pt()
+    region = (-50.0, 1.0, -1.0, 100.0)
+    ev = eigenvalues(pt.chain(), region=region)
+    v, cert = SettlingTime(region=region).value(pt)
+    assert v == pytest.approx(4.0 / np.min(-ev.values.real), rel=1e-15)
+    assert cert["winding_number"] == len(ev.values)
+
+
+def test_rigid_slew_time_is_bang_bang():
+    """modes: 0 -> the rigid arm about the pin: t_f = 2 sqrt(theta J / tau) (bang-bang)."""
+    pt = _pt()
+    t, cert = SlewTime(angle=0.5, torque=2.0, modes=0).value(pt)
+    assert cert["status"].startswith("optimal")
+    assert t == pytest.approx(2.0 * math.sqrt(0.5 * (1.0 / 3.0 + 0.5) / 2.0), rel=1e-8)
+
+
+@pytest.mark.slow
+def test_flexible_slew_is_slower_than_rigid_and_converges_in_modes():
+    pt = _pt()
+    rigid = SlewTime(angle=0.5, torque=2.0, modes=0).value(pt)[0]
+    t1 = SlewTime(angle=0.5, torque=2.0, modes=1).value(pt)[0]
+    t2 = SlewTime(angle=0.5, torque=2.0, modes=2).value(pt)[0]
+    assert rigid < t1 < t2 < rigid * 1.01
+    assert abs(t2 - t1) < 0.1 * (t1 - rigid)
+
+
+def _undamped_with_joint():
+    return {"boundary": {"left": "pinned", "right": "free"},
+            "elements": [{"type": "joint", "to": "ground", "motor_inertia": 0.02,
+                          "gear_ratio": 2.0, "controller": {"kp": 300.0}},
+                         {"type": "timoshenko_beam", "length": 0.8, "EI": 20.0, "kGA": 3000.0,
+                          "mass_per_length": 1.2, "rotary_inertia_per_length": 0.002},
+                         {"type": "hinge", "k_rot": 80.0},
+                         {"type": "beam", "length": 0.5, "EI": 8.0, "mass_per_length": 0.7},
+                         {"type": "rigid_body", "mass": 0.4, "inertia_cg": 0.003,
+                          "length": 0.1, "cg": 0.04},
+                         {"type": "ground_spring", "k": 30.0, "k_rot": 2.0}]}
+
+
+def test_energy_module_rayleigh_quotients_and_joint_gradient():
+    """The energies of every element type reproduce the certified frequency by their
+    Rayleigh quotient (the joint's motor inertia enters through dL/d omega^2), and the energy
+    form's gradient in the joint gain and motor inertia agrees with central differences."""
+    from flexdyn.optimize.sensitivity import frequency_gradients
+
+    model = _undamped_with_joint()
+    vs = [Variable(path="elements[0].controller.kp", lower=100, upper=600),
+          Variable(path="elements[0].motor_inertia", lower=0.01, upper=0.05),
+          Variable(path="elements[4].cg", lower=0.0, upper=0.1)]
+    d = Design(model=model, variables=vs)
+    x = d.start
+    ch = d.chain(x)
+    f = natural_frequencies(ch, count=3)
+    for k in (1, 2, 3):
+        (s,) = mode_shapes(ch, modes=[k], points=quadrature_points(ch, f.omega[k - 1]),
+                           frequencies=f)
+        se = ShapeEnergy(ch, s)
+        # L(omega^2) = 0 at the certified frequency, to the quadrature's accuracy
+        L = se.lagrangian(ch, f.omega[k - 1] ** 2)
+        assert abs(L) < 1e-9 * se.T_ref * f.omega[k - 1] ** 2
+        ((g, sens),) = frequency_gradients(d, x, f, [k], method="energy")
+        ref = []
+        for i in range(d.n):
+            h = 1e-4 * x[i]
+            xp, xm = x.copy(), x.copy()
+            xp[i] += h
+            xm[i] -= h
+            ref.append((natural_frequencies(d.chain(xp), count=3, rtol=1e-13).omega[k - 1]
+                        - natural_frequencies(d.chain(xm), count=3, rtol=1e-13).omega[k - 1])
+                       / (2 * h))
+        np.testing.assert_allclose(g, ref, rtol=1e-6, atol=1e-6 * np.max(np.abs(ref)))
+
+
+def test_python_form_equals_the_yaml_form(tmp_path):
+    import yaml
+
+    model = {"name": "tube", "boundary": {"left": "clamped", "right": "free"},
+             "elements": [{"type": "beam", "length": 1.0,
+                           "section": {"shape": "tube", "outer_radius": 0.05, "wall": 0.005},
+                           "material": {"E": 70e9, "G": 26e9, "density": 2700}}]}
+    (tmp_path / "tube.yaml").write_text(yaml.safe_dump(model))
+    py = Study.from_model(
+        model=tmp_path / "tube.yaml",
+        variables=[Variable(path="elements[0].section.outer_radius", lower=0.005, upper=0.1,
+                            start=0.05)],
+        links=[Link(path="elements[0].section.wall", of="elements[0].section.outer_radius",
+                    factor=0.1)],
+        objective=Objective(quantity=Mass()),
+        constraints=[Bound(quantity=Frequency(k=1), min=200.0)])
+    ym = study_from_dict({"model": "tube.yaml",
+                          "variables": [{"path": "elements[0].section.outer_radius",
+                                         "lower": 0.005, "upper": 0.1, "start": 0.05}],
+                          "links": [{"path": "elements[0].section.wall",
+                                     "of": "elements[0].section.outer_radius", "factor": 0.1}],
+                          "objective": {"minimize": "mass"},
+                          "constraints": [{"frequency": 1, "min": 200.0}]}, base_dir=tmp_path)
+    a, b = optimize(py), optimize(ym)
+    assert a.status == b.status == "optimal"
+    assert a.variables == b.variables and a.objective == b.objective
