@@ -110,7 +110,8 @@ def _scipy(prob, u0, method, max_iter, tol, feas=None):
         cfun, cjac = prob.c, prob.jc
         bounds = [(0.0, 1.0)] * n
         x0 = u0
-        cb = (lambda u, *a: prob.record(np.asarray(u if not hasattr(u, "x") else u.x)))
+        def cb(u, *a):
+            prob.record(np.asarray(u if not hasattr(u, "x") else u.x))
     else:
         # phase 1: variables (u, t): minimize t subject to c(u) + t >= 0
         fun = lambda z: z[-1]  # noqa: E731
@@ -119,8 +120,8 @@ def _scipy(prob, u0, method, max_iter, tol, feas=None):
         cjac = lambda z: np.hstack([prob.jc(z[:-1]), np.ones((prob.c(z[:-1]).size, 1))])  # noqa: E731
         bounds = [(0.0, 1.0)] * n + [(0.0, None)]
         x0 = np.r_[u0, max(0.0, -float(np.min(prob.c(u0), initial=0.0)))]
-        cb = (lambda z, *a: prob.record(np.asarray(z if not hasattr(z, "x") else z.x)[:-1],
-                                        "feasibility"))
+        def cb(z, *a):
+            prob.record(np.asarray(z if not hasattr(z, "x") else z.x)[:-1], "feasibility")
     m = prob.c(u0).size
     if method == "slsqp":
         cons = [{"type": "ineq", "fun": cfun, "jac": cjac}] if m else []
@@ -132,7 +133,8 @@ def _scipy(prob, u0, method, max_iter, tol, feas=None):
         cons = [NonlinearConstraint(cfun, 0.0, np.inf, jac=cjac)] if m else []
         res = minimize(fun, x0, jac=jac, bounds=Bounds(lo, hi), constraints=cons,
                        method="trust-constr", callback=lambda xk, state: cb(xk),
-                       options={"maxiter": max_iter, "gtol": tol, "xtol": tol})
+                       options={"maxiter": max_iter, "gtol": tol, "xtol": 1e-3 * tol,
+                                "barrier_tol": tol, "initial_barrier_parameter": 1e-3})
     z = np.asarray(res.x, float)
     return (z if feas is None else z[:-1]), bool(res.success), int(res.nit), str(res.message)
 
