@@ -191,3 +191,18 @@ def test_stepped_tube_with_tip_mass_matches_independent_optimum(tmp_path):
     assert abs(r1 / r1_ref - 1) < 1e-6
     assert abs(r2 / r2_ref - 1) < 1e-6
     assert res.objective == pytest.approx(_mass(r1_ref, r2_ref) + MT, rel=1e-9)
+
+
+@pytest.mark.parametrize("method, tol", [("ipopt", 1e-8), ("trust-constr", 1e-4)])
+def test_other_solvers_reach_the_closed_form(tmp_path, method, tol):
+    """IPOPT (CasADi callbacks) converges as tightly as SLSQP; trust-constr stops with its
+    barrier parameter near 1e-6 (docs/optimize.md)."""
+    from dataclasses import replace
+
+    st = _study([_tube(0.05, 1.0)], [_var(0)], [_wall(0)], tmp_path)
+    res = optimize(replace(st, method=method, tolerance=1e-12))
+    b1 = brentq(lambda b: 1 + math.cos(b) * math.cosh(b), 1.0, 3.0, xtol=1e-15)
+    r_star = TARGET / (b1**2 * math.sqrt(E * (1 - 0.9**4) / (4 * RHO * (1 - 0.9**2))))
+    assert res.status == "optimal"
+    assert abs(res.variables["elements[0].section.outer_radius"] / r_star - 1) < tol
+    assert len(res.history) >= 3 and all(h["recheck"] for h in res.history)

@@ -166,3 +166,18 @@ def test_pareto_front_on_two_processes(study, tmp_path):
         rad = p["variables"]["elements[0].section.outer_radius"]
         assert abs(rad / _r_star(p["value"]) - 1) < 1e-8
     assert (out / "pareto.png").exists() and (out / "points" / "002" / "optimal.yaml").exists()
+
+
+def test_pareto_front_on_a_dask_local_cluster(study):
+    distributed = pytest.importorskip("distributed")
+    from flexdyn.optimize.pareto import pareto_front
+
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        front = pareto_front(study, path="constraints[0].min", values=[150.0, 250.0],
+                             scheduler=client, progress=False)
+    for p in front.points:
+        assert p["status"] == "optimal"
+        assert abs(p["variables"]["elements[0].section.outer_radius"] / _r_star(p["value"])
+                   - 1) < 1e-8

@@ -331,4 +331,8 @@ class Design:
         src = Path(self.source).name if self.source else "model"
         head = (f"# written by flexdyn optimize from {src}: the design variables and links\n"
                 "# set to the optimum (every other field as in the original file)\n")
+        if self.anchors == "separate":
+            head += ("# anchors expanded (the study's anchors: separate): every element has "
+                     "its own\n# section and material, so a sweep path in 'analyses' changes "
+                     "one element only\n")
         return head + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=100)
