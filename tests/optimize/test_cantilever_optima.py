@@ -88,8 +88,9 @@ def test_issue_yaml_form_uniform_tube_matches_closed_form(tmp_path):
     assert abs(r / r_star - 1) < 1e-8
     assert res.links["elements[0].section.wall"] == pytest.approx(0.1 * r, rel=1e-15)
     (c,) = res.constraints
-    assert c["active"] and c["multiplier"] > 0
-    assert c["certificate"]["recheck"]["satisfied"]
+    assert c["active"] and c["certificate"]["recheck"]["satisfied"]
+    # the multiplier is d(optimal mass)/d(target): mass ~ r^2 ~ target^2 -> 2 m* / target
+    assert c["multiplier"] == pytest.approx(2 * res.objective / TARGET, rel=1e-6)
 
 
 def _tip_mass_omega(r, L, mt):
@@ -206,3 +207,21 @@ def test_other_solvers_reach_the_closed_form(tmp_path, method, tol):
     assert res.status == "optimal"
     assert abs(res.variables["elements[0].section.outer_radius"] / r_star - 1) < tol
     assert len(res.history) >= 3 and all(h["recheck"] for h in res.history)
+
+
+def test_maximize_a_frequency_under_a_mass_limit(tmp_path):
+    """max omega_1 subject to mass <= M: r = sqrt(M / (rho pi (1 - 0.9^2) L)), omega_1 from
+    the closed form."""
+    st = _study([_tube(0.03, 1.0)], [_var(0, start=0.03)], [_wall(0)], tmp_path)
+    from dataclasses import replace
+
+    from flexdyn.optimize import Bound, Frequency, Mass, Objective
+
+    st = replace(st, objective=Objective(quantity=Frequency(k=1), sense="maximize"),
+                 constraints=(Bound(quantity=Mass(), max=2.0),))
+    res = optimize(st)
+    r = math.sqrt(2.0 / (RHO * math.pi * (1 - 0.9**2) * 1.0))
+    b1 = brentq(lambda b: 1 + math.cos(b) * math.cosh(b), 1.0, 3.0, xtol=1e-15)
+    EI, mu = _props(r)
+    assert res.status == "optimal"
+    assert res.objective == pytest.approx(b1**2 * math.sqrt(EI / mu), rel=1e-8)

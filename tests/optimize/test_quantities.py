@@ -21,15 +21,23 @@ ARM = {"name": "arm", "boundary": {"left": "pinned", "right": "free"},
                     {"type": "mass", "mass": 0.5, "inertia": 0.0}]}
 
 
-def _pt(model=ARM, path="elements[1].EI"):
-    d = Design(model=model, variables=[Variable(path=path, lower=10, upper=200)])
+def _pt(model=ARM, path="elements[1].EI", lower=10.0, upper=200.0):
+    d = Design(model=model, variables=[Variable(path=path, lower=lower, upper=upper)])
     return Point(d, d.start)
 
 
-def test_tip_inertia_and_mass_closed_forms():
-    pt = _pt()
+def test_tip_inertia_mass_and_weighted_sum_closed_forms():
+    from flexdyn.optimize import WeightedSum
+
+    pt = _pt({**ARM, "elements": ARM["elements"][:1] + [
+        {"type": "beam", "length": 1.0, "EI": 50.0, "mass_per_length": 1.0},
+        {"type": "mass", "mass": 0.5, "inertia": 0.0}]}, "elements[1].mass_per_length", 0.5, 2.0)
     assert TipInertia().value(pt)[0] == pytest.approx(1.0 / 3.0 + 0.5, rel=1e-15)
     assert Mass().value(pt)[0] == pytest.approx(1.5, rel=1e-15)
+    q = WeightedSum(terms=((2.0, Mass()), (-3.0, TipInertia())))
+    assert q.value(pt)[0] == pytest.approx(2 * 1.5 - 3 * (1 / 3 + 0.5), rel=1e-15)
+    # d/d(mass_per_length): 2 L - 3 L^3 / 3
+    assert q.gradient(pt)[0] == pytest.approx(2.0 - 1.0, rel=1e-10)
 
 
 def test_variants_locked_and_free_are_the_clamped_and_pinned_structures():
