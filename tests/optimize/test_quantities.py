@@ -79,22 +79,59 @@ def test_settling_time_is_four_over_the_slowest_decay():
     assert cert["winding_number"] == len(ev.values)
 
 
-def test_rigid_slew_time_is_bang_bang():
-    """modes: 0 -> the rigid arm about the pin: t_f = 2 sqrt(theta J / tau) (bang-bang)."""
+def _bang_bang_reference(omega, J, tau, theta, guess=None):
+    """Rest-to-rest time-optimal slew of a rigid body with one undamped flexible mode:
+    the control is bang-bang, antisymmetric about T/2, with switches at t1, T/2, T - t1
+    (Singh, Kabamba & McClamroch, J. Guid. Control Dyn. 12, 1989). Two equations: the rigid
+    rotation reaches theta, and the flexible mode ends at rest (its Fourier condition)."""
+    from scipy.optimize import fsolve
+
+    def eqs(p):
+        t1, T = p
+        knots, sg = [0.0, t1, T / 2, T - t1, T], [1, -1, 1, -1]
+        disp = sum(sg[k] * ((T - knots[k]) ** 2 - (T - knots[k + 1]) ** 2) / 2 for k in range(4))
+        flex = sum(sg[k] * (math.cos(omega * (T - knots[k + 1]))
+                            - math.cos(omega * (T - knots[k]))) for k in range(4))
+        return [tau / J * disp - theta, flex / omega]
+    T0 = 2 * math.sqrt(theta * J / tau)
+    sol = fsolve(eqs, guess if guess is not None else [0.45 * T0, 1.001 * T0], xtol=1e-13)
+    assert max(abs(v) for v in eqs(sol)) < 1e-13
+    return sol if guess is not None else sol[1]
+
+
+def test_slew_time_matches_the_bang_bang_reference():
+    """One flexible mode: the slew capability's t_f against the independent switching
+    equations, with omega from the pinned-free frequency equation and J = mu L^3/3 + m L^2."""
     pt = _pt()
-    t, cert = SlewTime(angle=0.5, torque=2.0, modes=0).value(pt)
+    t, cert = SlewTime(angle=0.5, torque=2.0, modes=1).value(pt)
     assert cert["status"].startswith("optimal")
-    assert t == pytest.approx(2.0 * math.sqrt(0.5 * (1.0 / 3.0 + 0.5) / 2.0), rel=1e-8)
+    ref = _bang_bang_reference(_omega_free(50.0), 1.0 / 3.0 + 0.5, 2.0, 0.5)
+    assert t == pytest.approx(ref, rel=1e-8)
+    assert t > 2 * math.sqrt(0.5 * (1 / 3 + 0.5) / 2.0)          # slower than the rigid arm
+
+
+def _omega_free(EI):
+    a = 0.5
+
+    def free(b):
+        return (math.cos(b) * math.sinh(b) - math.sin(b) * math.cosh(b)
+                - 2 * a * b * math.sin(b) * math.sinh(b))
+    grid = np.linspace(0.1, 4.0, 400)
+    i = next(i for i in range(399) if np.sign(free(grid[i])) != np.sign(free(grid[i + 1])))
+    return brentq(free, grid[i], grid[i + 1], xtol=1e-15) ** 2 * math.sqrt(EI)
 
 
 @pytest.mark.slow
-def test_flexible_slew_is_slower_than_rigid_and_converges_in_modes():
+def test_slew_time_gradient_against_the_reference_derivative():
+    """d t_f / d EI against the derivative of the switching-equation reference."""
     pt = _pt()
-    rigid = SlewTime(angle=0.5, torque=2.0, modes=0).value(pt)[0]
-    t1 = SlewTime(angle=0.5, torque=2.0, modes=1).value(pt)[0]
-    t2 = SlewTime(angle=0.5, torque=2.0, modes=2).value(pt)[0]
-    assert rigid < t1 < t2 < rigid * 1.01
-    assert abs(t2 - t1) < 0.1 * (t1 - rigid)
+    g = SlewTime(angle=0.5, torque=2.0, modes=1).gradient(pt)[0]
+    J, h = 1.0 / 3.0 + 0.5, 1e-3 * 50.0
+    T0 = 2 * math.sqrt(0.5 * J / 2.0)
+    base = _bang_bang_reference(_omega_free(50.0), J, 2.0, 0.5, guess=[0.45 * T0, 1.001 * T0])
+    ref = (_bang_bang_reference(_omega_free(50.0 + h), J, 2.0, 0.5, guess=base)[1]
+           - _bang_bang_reference(_omega_free(50.0 - h), J, 2.0, 0.5, guess=base)[1]) / (2 * h)
+    assert g == pytest.approx(ref, rel=1e-5)
 
 
 def _undamped_with_joint():

@@ -35,6 +35,7 @@ class Point:
         self._fgrad = {}
         self._eig = {}
         self._egrad = {}
+        self.extra = {}          # further per-design results (e.g. a slew solution)
         self.evaluations = {"frequencies": 0, "eigenvalues": 0}
 
     def chain(self, variant=None):

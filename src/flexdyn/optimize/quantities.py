@@ -18,8 +18,8 @@ certificate (how the value is known). Quantities:
   root pair);
 * ``static deflection`` -- ``|H(0)| F`` of an output under a static load ``F``;
 * ``FRF peak`` -- ``max |H(i omega)|`` over a band (grid plus bounded Brent refinement);
-* ``slew time`` -- the verified minimum time of a rest-to-rest slew of the arm's modal
-  model (:mod:`flexdyn.slew`);
+* ``slew time`` -- the verified minimum time of a rest-to-rest slew of the arm
+  (:func:`flexdyn.slew.problem_from_chain`, verified on the exact arm);
 * weighted sums of these.
 """
 
@@ -384,83 +384,62 @@ class WeightedSum(Quantity):
 
 @dataclass(frozen=True)
 class SlewTime(Quantity):
-    """Verified minimum time (s) of a rest-to-rest slew of the arm's modal model.
+    """Verified minimum time (s) of a rest-to-rest slew of the arm, by the slew capability.
 
-    The undamped structure ``variant`` (default ``free``: joints free, the torque acts at
-    ``input``) gives its rigid-body mode and the first ``modes`` flexible modes
-    (mass-normalized, :func:`flexdyn.analysis.mode_shapes`); the plant is
-    ``q'' + diag(omega^2) q = phi(input) u``, ``|u| <= torque``, from rest to the rigid
-    rotation ``angle`` (rad) at rest with zero flexible motion, solved and verified by
-    :func:`flexdyn.slew.solve`. The gradient is a central difference of the verified
-    ``t_f`` (step ``1e-3`` relative); the slew solver's own convergence (``t_f`` to about
-    1e-9) limits it to about 1e-5 relative.
+    :func:`flexdyn.slew.problem_from_chain` on the model (or its ``variant``): the modal
+    model with the rigid-body modes and ``modes`` flexible modes, the ``input`` (default
+    ``joint``: the joint's motor torque with its controller removed) bounded by
+    ``|u| <= torque``, from rest to rest with the ``output`` (default ``joint``, the joint
+    angle) moved by ``angle``; solved and verified on the exact arm by
+    :func:`flexdyn.slew.chain.solve_on_arm`. The gradient is a central difference of the
+    verified ``t_f`` (step ``1e-3`` relative, warm-started); the slew solver's own
+    convergence (``t_f`` to about 1e-9) limits it to about 1e-5 relative.
     """
 
     angle: float
     torque: float
     modes: int = 1
-    input: str = "left:M"
-    variant: str = "free"
-    intervals: int = 60
+    input: str = "joint"
+    output: str = "joint"
+    variant: str | None = None
     label = "slew_time"
     unit = "s"
 
-    def _problem(self, chain):
-        from flexdyn.analysis.modes import mode_shapes
-        from flexdyn.analysis.stations import parse_station_quantity
+    def _solve(self, chain, warm=None):
+        from flexdyn.slew.chain import problem_from_chain, solve_on_arm
 
-        st, kind = parse_station_quantity(self.input, chain, allowed=("V", "M"), what="slew.input")
-        if chain.rigid_body_modes() != 1:
-            raise InputError(f"the slew model needs exactly one rigid-body mode (the "
-                             f"{self.variant} structure has {chain.rigid_body_modes()})",
-                             item="constraints", field="slew")
-        J = chain_tip_inertia(chain)
-        comp = 1 if kind == "M" else 0
-        xs = chain.station_positions()[st]
-        b0 = (1.0 if kind == "M" else xs) / math.sqrt(J)
-        B, K = [[b0]], [0.0]
-        if self.modes:
-            shapes = mode_shapes(chain, count=self.modes, normalize="mass", points=5)
-            for s in shapes:
-                j = int(np.flatnonzero(np.asarray(s.element) <= st)[-1]) if st else 0
-                B.append([float((s.psi if comp else s.w)[j])])
-                K.append(float(s.omega) ** 2)
-        n = len(K)
-        I = np.eye(n).tolist()
-        q_final = [self.angle * math.sqrt(J)] + [0.0] * (n - 1)
-        return {"name": "arm slew", "dynamics": {"type": "mck", "M": I,
-                                                  "C": np.zeros((n, n)).tolist(),
-                                                  "K": np.diag(K).tolist(), "B": B},
-                "initial": {"x": [0.0] * n, "v": [0.0] * n},
-                "final": {"x": q_final, "v": [0.0] * n},
-                "controls": {"lower": [-self.torque], "upper": [self.torque]},
-                "objective": {"time": 1.0, "effort": 0.0},
-                "method": {"intervals": self.intervals}}
-
-    def _solve(self, chain):
-        from flexdyn.slew import solve
-        from flexdyn.slew.spec import problem_from_dict
-
-        prob, method = problem_from_dict(self._problem(chain), source="slew constraint")
-        sol = solve(prob, method=method)
+        prob = problem_from_chain(chain, input=self.input, outputs={"slewed": self.output},
+                                  modes=self.modes,
+                                  controls={"lower": [-self.torque], "upper": [self.torque]},
+                                  final={"rest": True, "outputs": {"slewed": self.angle}})
+        sol = solve_on_arm(prob, warm_start=warm)
         if not str(sol.status).startswith("optimal"):
             raise NumericalError(f"the slew solve ended with status {sol.status!r}",
                                  status="slew-failed")
         return sol
 
+    def _base(self, pt):
+        key = ("slew", self)
+        sol = pt.extra.get(key)
+        if sol is None:
+            sol = self._solve(pt.chain(self.variant))
+            pt.extra[key] = sol
+        return sol
+
     def value(self, pt):
-        sol = self._solve(pt.chain(self.variant))
-        return float(sol.t_final), {"method": "minimum-time slew, exact multiple shooting, "
-                                              "verified by independent propagation "
-                                              "(flexdyn.slew)", "status": str(sol.status)}
+        sol = self._base(pt)
+        return float(sol.t_final), {"method": "minimum-time slew on the arm's modal model, "
+                                              "verified on the exact arm (flexdyn.slew)",
+                                    "status": str(sol.status)}
 
     def gradient(self, pt):
         d, x = pt.design, pt.x
+        base = self._base(pt)
         g = np.zeros(d.n)
         for i, h in enumerate(d.steps(x)):
             xp, xm = x.copy(), x.copy()
             xp[i] += h
             xm[i] -= h
-            g[i] = (self._solve(d.chain(xp, self.variant)).t_final
-                    - self._solve(d.chain(xm, self.variant)).t_final) / (2 * h)
+            g[i] = (self._solve(d.chain(xp, self.variant), base).t_final
+                    - self._solve(d.chain(xm, self.variant), base).t_final) / (2 * h)
         return g

@@ -15,7 +15,7 @@ Form (every number checked finite, nothing evaluated; paths use the ``sweep`` sy
          max_real_part: -20.0, min_natural_frequency: 62.8}
       - {static_deflection: {load: "right:V", force: 98.1, output: "right:w"}, max: 1.0e-3}
       - {frf_peak: {input: "right:V", output: "right:w", band: "1:600:400"}, max: 1.0e-4}
-      - {slew: {angle: 0.5, torque: 300.0, modes: 1}, max: 0.4}
+      - {slew: {angle: 0.5, torque: 300.0, modes: 1}, max: 0.4}  # input, output: joint
       - {quantity: mass, max: 12.0}
     solver: {method: slsqp, max_iterations: 100, tolerance: 1.0e-10}
 
@@ -81,10 +81,10 @@ class FRFSpec(_Strict):
 class SlewSpec(_Strict):
     angle: Pos
     torque: Pos
-    modes: Annotated[int, Field(strict=True, ge=0, le=20)] = 1
-    input: str = "left:M"
-    variant: Literal["free", "locked"] = "free"
-    intervals: Annotated[int, Field(strict=True, ge=4, le=2000)] = 60
+    modes: Annotated[int, Field(strict=True, ge=1, le=20)] = 1
+    input: str = "joint"
+    output: str = "joint"
+    variant: Variant | None = None
 
 
 class SolverSpec(_Strict):
@@ -252,7 +252,8 @@ def quantity_from(spec, item):
     if key == "slew":
         s = _validate(SlewSpec, body, item)
         return Q.SlewTime(angle=s.angle, torque=s.torque, modes=s.modes, input=s.input,
-                          variant=s.variant, intervals=s.intervals)
+                          output=s.output,
+                          variant=None if s.variant in (None, "as_is") else s.variant)
     if not isinstance(body, list) or not body:
         raise InputError("expected a non-empty list of {weight, of}", item=item, field="sum")
     terms = []
