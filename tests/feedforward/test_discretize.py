@@ -1,5 +1,6 @@
 """Matched pole-zero (own) and ZOH against python-control and closed forms."""
 
+import control
 import numpy as np
 import pytest
 
@@ -19,8 +20,6 @@ def _pair(a, b):
 
 
 def test_matched_agrees_with_python_control_without_integrators():
-    import control
-
     A = np.array([[0.0, 1.0, 0.0], [-4.0, -0.4, 1.0], [0.0, 0.0, -2.0]])
     B = np.array([[0.0], [0.0], [1.0]])
     C = np.array([[1.0, 0.3, 0.0]])
@@ -45,8 +44,6 @@ def test_matched_gain_sign_for_any_relative_degree(zeros, poles):
     would give 1/(s+1) the DC gain -1. Checked against python-control's matched c2d
     (no zero at infinity mapped) and against G(0) for every mapping of the zeros at
     infinity."""
-    import control
-
     k = 2.5
     sys_tf = control.zpk(zeros, poles, k)
     sys = control.ss(sys_tf)
@@ -92,7 +89,6 @@ def test_matched_paper_model_low_frequency_and_mapping(modal, paper_gd):
 
 
 def test_zoh_agrees_with_python_control(modal):
-    control = pytest.importorskip("control")
     ss = modal.modal_model(n_modes=4, form="paper").statespace()
     d = zoh(ss, dt=TS)
     ref = control.c2d(control.ss(ss.A, ss.B, ss.C, ss.D), TS, "zoh")

@@ -14,6 +14,7 @@ from __future__ import annotations
 import copy
 import os
 import re
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -22,6 +23,7 @@ import numpy as np
 from flexdyn.errors import InputError
 
 __all__ = ["parse_param", "set_path", "run_sweep", "Sweep", "track", "frequency_sweep",
+           "check_scheduler_address",
            "FrequencySweep"]
 
 _TOKEN = re.compile(r"([A-Za-z_][A-Za-z_0-9]*)|\[(\d+)\]|\.")
@@ -43,6 +45,17 @@ def parse_param(text):
     if n < 1 or n > 100000 or not (np.isfinite(a) and np.isfinite(b)):
         raise InputError(f"N must be between 1 and 100000 (got {n})", item="--param")
     return path.strip(), np.linspace(a, b, n)
+
+
+_ADDRESS = re.compile(r"^(?:(?:tcp|tls|ws|wss|ucx|inproc)://)?\[?[A-Za-z0-9_.:-]+?\]?:\d{1,5}$")
+
+
+def check_scheduler_address(address):
+    """A dask scheduler address ``[tcp://]HOST:PORT`` (checked before any work)."""
+    if not isinstance(address, str) or not _ADDRESS.match(address):
+        raise InputError(f"expected a scheduler address like tcp://HOST:PORT, got {address!r}",
+                         item="--scheduler")
+    return address
 
 
 def _tokens(path):
@@ -100,6 +113,73 @@ def _task(args):
     chain = chain_from_dict(data, source=source)
     ev = eigenvalues(chain, region=region)
     return ev.values, ev.winding_number
+
+
+def _stop_signals():
+    import signal
+
+    return {signal.SIGINT, signal.SIGTERM}
+
+
+def _worker_init():
+    """Workers leave SIGINT to the parent (no traceback per worker on Ctrl-C) and die
+    quietly on SIGTERM; they start with both blocked (see :func:`_pool_map`)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, _stop_signals())
+
+
+def _indexed_task(item):
+    i, task = item
+    return i, _task(task)
+
+
+@contextmanager
+def _worker_pool(workers):
+    """Local worker processes for the duration of a ``with`` block. On any exception in
+    the block (an error, Ctrl-C, SIGTERM) the pool is terminated by the ``with``
+    statement itself: no worker outlives the command or keeps its pipes open.
+
+    SIGINT and SIGTERM are blocked while the pool starts, so that neither a worker (before
+    its initializer ran) nor the parent (before the pool exists) can be interrupted half
+    way; a signal that arrived meanwhile is delivered right after, inside the ``try`` (the
+    pool's own threads keep them blocked, so they never take a signal away from the main
+    thread)."""
+    import multiprocessing
+    import signal
+
+    pool = None
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _stop_signals())
+    try:
+        pool = multiprocessing.get_context().Pool(processes=workers, initializer=_worker_init)
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        yield pool
+        pool.close()
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        if pool is not None:
+            pool.terminate()
+            pool.join()
+
+
+def _as_completed(pool, tasks):
+    """Yield ``(index, result)`` as the workers finish the tasks."""
+    import multiprocessing
+
+    results = pool.imap_unordered(_indexed_task, list(enumerate(tasks)))
+    for _ in range(len(tasks)):
+        while True:
+            # a short timeout, not a blocking wait: a signal the kernel hands to another
+            # thread (tqdm's monitor, say) only sets a flag, which the main thread acts on
+            # when it next runs Python code
+            try:
+                item = results.next(timeout=0.2)
+                break
+            except multiprocessing.TimeoutError:
+                continue
+        yield item
 
 
 def track(steps):
@@ -170,21 +250,26 @@ class Sweep:
         return P.root_locus(self, **kw)
 
     def write(self, out):
+        """Write ``sweep.json`` and ``root_locus.png`` into ``out``: a folder (an
+        :class:`~flexdyn.io.output.OutputDir` is made for it) or an open OutputDir."""
         from flexdyn.io.output import OutputDir
         from flexdyn.plotting import tmm as P
 
-        with OutputDir(out) as od:
+        def into(od):
             paths = [od.write_json("sweep.json", self.to_dict())]
             P.save(self.plot(), od.path / "root_locus.png")
-            paths.append(od.target / "root_locus.png")
-        return paths
+            return paths + [od.target / "root_locus.png"]
+        if isinstance(out, OutputDir):
+            return into(out)
+        with OutputDir(out) as od:
+            return into(od)
 
     def _repr_html_(self) -> str:  # Jupyter: tables and inline figures
         return __import__("flexdyn.notebook", fromlist=["repr_html"]).repr_html(self)
 
 
 def run_sweep(model, *, path, values, region, workers=None, scheduler=None,
-              progress=True) -> Sweep:
+              progress=True, progress_lines=False) -> Sweep:
     """Sweep ``path`` over ``values``; certified eigenvalues in ``region`` at each.
 
     Parameters
@@ -200,6 +285,10 @@ def run_sweep(model, *, path, values, region, workers=None, scheduler=None,
         Local processes (default: the machine's cores; 1 runs in this process).
     scheduler : str, optional
         Address of a dask.distributed scheduler (``tcp://host:8786``).
+    progress : bool
+        Draw a progress bar on stderr when it is a terminal.
+    progress_lines : bool
+        Print one line per finished value on stderr instead (``--progress``).
     """
     from flexdyn.io.yamlio import load_yaml
     from flexdyn.model.files import chain_from_dict
@@ -210,6 +299,12 @@ def run_sweep(model, *, path, values, region, workers=None, scheduler=None,
         data = load_yaml(model)
     else:
         source, data = "<model>", model
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
+                                or workers < 1):
+        raise InputError(f"expected a positive number of worker processes, got {workers!r}",
+                         item="--workers")
+    if isinstance(scheduler, str):
+        check_scheduler_address(scheduler)
     values = np.asarray(values, dtype=float)
     # validate the path and every value before starting any work
     datas = [set_path(data, path, float(v)) for v in values]
@@ -222,7 +317,8 @@ def run_sweep(model, *, path, values, region, workers=None, scheduler=None,
     name = chain.name
     tasks = [(d, source, tuple(region)) for d in datas]
     results = [None] * len(tasks)
-    with bar(len(tasks), desc=f"sweep {path}", enabled=None if progress else False) as pb:
+    with bar(len(tasks), desc=f"sweep {path}", enabled=None if progress else False,
+             lines=progress_lines) as pb:
         if scheduler:
             try:
                 from dask.distributed import Client, as_completed
@@ -231,7 +327,7 @@ def run_sweep(model, *, path, values, region, workers=None, scheduler=None,
                                  "'flexdyn[distributed]')", item="--scheduler") from None
             try:
                 client = Client(scheduler, timeout="10s") if isinstance(scheduler, str) else scheduler
-            except (OSError, TimeoutError) as exc:
+            except (OSError, TimeoutError, ValueError) as exc:
                 raise InputError(f"cannot reach the dask scheduler: {exc}",
                                  item="--scheduler") from None
             futs = client.map(_task, tasks, pure=False)
@@ -248,12 +344,9 @@ def run_sweep(model, *, path, values, region, workers=None, scheduler=None,
                     results[i] = _task(t)
                     pb.update(1)
             else:
-                from concurrent.futures import ProcessPoolExecutor, as_completed as done
-
-                with ProcessPoolExecutor(max_workers=n) as ex:
-                    futs = {ex.submit(_task, t): i for i, t in enumerate(tasks)}
-                    for f in done(futs):
-                        results[futs[f]] = f.result()
+                with _worker_pool(min(n, len(tasks))) as pool:
+                    for i, r in _as_completed(pool, tasks):
+                        results[i] = r
                         pb.update(1)
     eig = tuple(r[0] for r in results)
     return Sweep(path=path, values=values, eigenvalues=eig,

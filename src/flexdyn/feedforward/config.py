@@ -19,25 +19,22 @@ item and the field, e.g. ``link.yaml: design: field 'epsilon': must be a number 
 from __future__ import annotations
 
 import difflib
+import math
 from pathlib import Path
 from typing import Annotated, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import Field, ValidationError
 
 from flexdyn.errors import InputError
+from flexdyn.io.schema import NonNeg, Pos, Real, StrictModel, Unit
 from flexdyn.io.yamlio import load_yaml
 
 __all__ = ["FeedforwardConfig", "load_config", "settings_from_config"]
 
-Pos = Annotated[float, Field(gt=0, allow_inf_nan=False, strict=True)]
-NonNeg = Annotated[float, Field(ge=0, allow_inf_nan=False, strict=True)]
-Real = Annotated[float, Field(allow_inf_nan=False, strict=True)]
-Unit = Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False, strict=True)]
 Method = Literal["steering", "steering_zoh", "stable_inversion", "dcp", "zpetc", "feedback"]
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+_Strict = StrictModel
 
 
 class LinkSpec(_Strict):
@@ -180,6 +177,15 @@ def load_config(path: str | Path) -> FeedforwardConfig:
     if (cfg.link is None) == (cfg.arm is None):
         raise InputError("give exactly one of link (the paper's uniform link) and arm "
                          "(a model file)", source=source, item="link")
+    from flexdyn.limits import MAX_SIMULATION_SAMPLES, limit_message
+
+    samples = math.ceil((cfg.reference.duration + cfg.simulation.settle)
+                        / cfg.design.sampling_time)
+    if samples > MAX_SIMULATION_SAMPLES:
+        raise InputError("(reference.duration + settle) / design.sampling_time: "
+                         + limit_message(samples, limit=MAX_SIMULATION_SAMPLES,
+                                         what="the samples of a simulation"),
+                         source=source, item="simulation", field="settle")
     return cfg
 
 
