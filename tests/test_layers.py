@@ -1,8 +1,8 @@
 """The package's layers import downward only, and nothing switches on state kinds.
 
 Allowed directions (an import of a lower layer is fine, of a higher one is not):
-``errors, io`` < ``tmm`` < ``model`` < ``roots`` < ``analysis`` < ``lumped, control`` <
-``feedforward, slew`` < ``cases`` < ``plotting`` < ``jobs, explore`` < ``cli``. In particular
+``errors, io, progress, limits, conventions`` < ``tmm`` < ``model`` < ``roots`` < ``analysis`` < ``lumped, control`` <
+``feedforward, slew`` < ``optimize, cases`` < ``plotting`` < ``jobs, explore`` < ``cli``. In particular
 ``tmm`` imports nothing from ``model``, ``jobs`` nothing from ``cli``, ``slew`` nothing
 from ``cases``, and numerical modules never import matplotlib at module level. The one
 allowed upward import is a results object's ``plot()`` delegating to ``flexdyn.plotting``
@@ -17,8 +17,8 @@ import pytest
 
 SRC = pathlib.Path(__file__).resolve().parents[1] / "src" / "flexdyn"
 
-RANK = {"errors": 0, "io": 0, "progress": 0, "tmm": 1, "model": 2, "roots": 3, "analysis": 4,
-        "lumped": 5, "control": 5, "feedforward": 6, "slew": 6, "cases": 7, "plotting": 8,
+RANK = {"errors": 0, "io": 0, "progress": 0, "limits": 0, "conventions": 0, "tmm": 1, "model": 2, "roots": 3, "analysis": 4,
+        "lumped": 5, "control": 5, "feedforward": 6, "slew": 6, "optimize": 7, "cases": 7, "plotting": 8,
         "notebook": 9, "jobs": 9, "explore": 9, "cli": 10, "__main__": 11}
 
 

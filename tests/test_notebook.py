@@ -4,6 +4,7 @@ own numbers, figures are real PNGs, text is escaped."""
 from __future__ import annotations
 
 import base64
+import html
 import re
 from html.parser import HTMLParser
 
@@ -80,7 +81,7 @@ def test_frequencies_table_shows_the_certified_values(cantilever):
     # the model's name is escaped, the certificate shown
     assert "tip <mass> & co" in p.captions[0]
     assert "<mass>" not in r._repr_html_()
-    assert r.certificate in r._repr_html_()
+    assert html.escape(r.certificate) in r._repr_html_()
 
 
 def test_eigenvalue_table_and_winding_number():

@@ -149,3 +149,26 @@ def test_timoshenko_low_modes_do_not_depend_on_how_many_are_asked():
         return T[2, 1] * T[3, 3] - T[2, 3] * T[3, 1]     # pinned-free: M(L) = V(L) = 0
     ref = float(mp.findroot(det, mp.mpf(a)))
     assert abs(a / ref - 1) < 1e-13 and abs(b / ref - 1) < 1e-13
+
+
+def test_a_chain_of_point_elements_only():
+    """No members (zero length): a pinned hub inertia J behind a motor (inertia Jm, gear n,
+    no controller) rotates freely -- one rigid-body mode, by hand -- and has no other
+    mode; with a spring k to ground it has one, omega^2 = k / (J + n^2 Jm)."""
+    from flexdyn.errors import InputError
+    from flexdyn.model import Controller, GroundSpring, Joint, PointMass
+
+    J, Jm, n = 2.0, 0.01, 5.0
+    motor = Joint(controller=Controller.pid(kp=0.0), to="ground", motor_inertia=Jm,
+                  gear_ratio=n)
+    hub = Chain([motor, PointMass(mass=0.0, inertia=J)], left="pinned", right="free")
+    assert hub.rigid_body_modes() == 1
+    with pytest.raises(InputError, match="the model has 0 natural frequencies \\(point "
+                                         "elements only\\), fewer than the 1 asked for"):
+        natural_frequencies(hub, count=1)
+    k = 30.0
+    sprung = Chain([motor, GroundSpring(k=0.0, k_rot=k), PointMass(mass=0.0, inertia=J)],
+                   left="pinned", right="free")
+    f = natural_frequencies(sprung, count=1)
+    assert sprung.rigid_body_modes() == 0
+    assert abs(f.omega[0] / np.sqrt(k / (J + n * n * Jm)) - 1) < 1e-13

@@ -119,12 +119,20 @@ def build(rnd, n_members, *, parallel=True):
     return Chain(els, left=left, right=right), (left, right, ref)
 
 
+#: refusals seen (an honest "numerical trouble" is allowed, a wrong number is not)
+REFUSED = []
+
+
 def check(chain, ref, count):
     try:
         res = natural_frequencies(chain, count=count)
     except NumericalError as exc:     # honest refusal is allowed, a wrong number is not
-        pytest.skip(f"numerical trouble reported: {exc}")
+        REFUSED.append(str(exc))
+        return None
     lo, hi, m = res.lower, res.upper, res.multiplicity
+    if len(lo):         # no root between (almost) zero and the first enclosure
+        assert mp_chain.sign(ref, lo[0] * 1e-3) == mp_chain.sign(ref, lo[0]), \
+            (lo[0], "root skipped below the first enclosure")
     i = 0
     prev_upper = None
     while i < len(lo):
@@ -177,3 +185,25 @@ def test_long_chains_contain_the_reference(seed, n):
        count=st.integers(1, 8))
 def test_enclosures_contain_the_reference_slow(seed, n, count):
     _run(seed, n, count)
+
+
+@pytest.mark.parametrize("to", ["link", "ground"])
+def test_a_joint_with_a_flexible_shaft_keeps_its_motor_mode(to):
+    """Motor inertia behind a shaft: held at the joint, the motor vibrates at
+    ``omega_p^2 = (kp + ks / n^2) / Jm`` (39.4 rad/s here), a natural frequency of the
+    network behind ``Z`` that the count must include (its ``J0``); without it every mode
+    above omega_p was missed (seed 139 of the long harness found it)."""
+    kp, Jm, n, ks = 10.0, 0.01, 3.0, 50.0
+    joint = Joint(controller=Controller.pid(kp=kp), to=to, motor_inertia=Jm, gear_ratio=n,
+                  shaft_stiffness=ks)
+    beam = Beam(length=0.5, EI=1.0, mass_per_length=1.0)
+    if to == "link":
+        chain = Chain([beam, joint, beam], left="clamped", right="free")
+        ref = ("clamped", "free", [("beam", 0.5, 1.0, 1.0), ("joint", "link", kp, Jm, n, ks),
+                                   ("beam", 0.5, 1.0, 1.0)])
+    else:
+        chain = Chain([joint, beam, beam], left="pinned", right="free")
+        ref = ("pinned", "free", [("joint", "ground", kp, Jm, n, ks), ("beam", 0.5, 1.0, 1.0),
+                                  ("beam", 0.5, 1.0, 1.0)])
+    res = check(chain, ref, 6)
+    assert res.omega[-1] > 2 * math.sqrt((kp + ks / n**2) / Jm)

@@ -18,7 +18,7 @@ def test_study_subset_writes_tables_json_figures(tmp_path):
     assert row["final_error_rel"] < 1e-6
     text = (target / "tables.md").read_text()
     assert "| P1 | 33.7711" in text and "input shaping (ZV)" in text
-    assert "wojdakowski-cases.md" not in text and "docs/slew.md" in text  # a file users have
+    assert "wojdakowski-cases.md" not in text and "docs/sources.md" in text  # a file users have
     assert json.loads((target / "results.json").read_text())["p9"]["nonlinear_endpoint_miss_rad"] > 0.01
     assert (target / "figures" / "P1.png").exists()
     # one line per stage: the case, the baselines, P9

@@ -1,6 +1,6 @@
 """What the command line should do at extreme inputs once the transfer-matrix core is
 rewritten ("core v2", issue 15 items d2, d3, d9 of probe_commands.sh). The fixes belong to
-the core; these tests state the expected behaviour and are strict xfails until it lands.
+the core; they were strict xfails until it landed and now state the behaviour it has.
 
 References: the cantilever's closed forms (cos(l) cosh(l) = -1, l1 = 1.875104068711961;
 omega_n = l_n^2 sqrt(EI / (m L^4))) and the pinned-free beam's (tan(l) = tanh(l),
@@ -16,7 +16,6 @@ import pytest
 
 CANT = ("name: cant\nboundary: {left: clamped, right: free}\nelements:\n"
         "  - {type: beam, length: 1.0, EI: 1.0, mass_per_length: 1.0}\n")
-CORE = pytest.mark.xfail(strict=True, reason="core v2")
 
 
 def run(*args, cwd, timeout=120):
@@ -28,7 +27,8 @@ def run(*args, cwd, timeout=120):
 @pytest.fixture
 def files(tmp_path):
     (tmp_path / "cant.yaml").write_text(CANT)
-    (tmp_path / "Ltiny.yaml").write_text(CANT.replace("length: 1.0", "length: 1.0e-12"))
+    (tmp_path / "Ltiny.yaml").write_text(CANT.replace("{type: beam, length: 1.0,",
+                                                           "{type: beam, length: 1.0e-12,"))
     (tmp_path / "pinfree.yaml").write_text(CANT.replace("left: clamped", "left: pinned"))
     tube = ("{type: beam, length: L, section: {shape: tube, outer_radius: 0.025, wall: 0.003}, "
             "material: {E: 70.0e9, G: 26.0e9, density: 2700}}")
@@ -40,7 +40,6 @@ def files(tmp_path):
     return tmp_path
 
 
-@CORE
 @pytest.mark.parametrize("omega_max", ["1e50", "1e200"])
 def test_no_certificate_past_what_double_precision_can_count(files, omega_max):
     """d9: 'certified complete below 1e50 rad/s' with 2 frequencies (there are ~3e24)."""
@@ -49,7 +48,6 @@ def test_no_certificate_past_what_double_precision_can_count(files, omega_max):
     assert len(r.stderr.strip().splitlines()) == 1
 
 
-@CORE
 def test_a_tiny_beam_has_no_rigid_body_mode(files):
     """d9: L = 1e-12 m: mode 1 (3.516e24 rad/s) was reported as a rigid-body mode."""
     r = run("frequencies", "Ltiny.yaml", "--count", "3", "--json", cwd=files)
@@ -63,7 +61,6 @@ def test_a_tiny_beam_has_no_rigid_body_mode(files):
     np.testing.assert_allclose(d["omega"][0], 1.875104068711961 ** 2 * 1e24, rtol=1e-9)
 
 
-@CORE
 def test_frf_at_astronomical_frequencies_warns_nothing(files):
     """d9: --omega 1:1e300 leaks numpy's overflow warning (two lines) on stderr."""
     r = run("frf", "cant.yaml", "--input", "right:V", "--output", "right:w", "--omega",
@@ -72,7 +69,6 @@ def test_frf_at_astronomical_frequencies_warns_nothing(files):
     assert r.returncode == 0 or len(r.stderr.strip().splitlines()) == 1
 
 
-@CORE
 def test_mode_shape_of_a_joint_passes_its_rayleigh_check(files):
     """d3: a joint with kp = 1500 is the hinge k_rot = 1500 (same frequency, same shape),
     but its shape failed the Rayleigh check by 43 % while the hinge's passes to 4e-11."""
@@ -88,7 +84,6 @@ def test_mode_shape_of_a_joint_passes_its_rayleigh_check(files):
     assert out["bjj0"]["verification"]["relative_difference"] < 1e-8
 
 
-@CORE
 @pytest.mark.slow
 def test_eigenvalues_with_a_rigid_body_mode(files):
     """d2: a pinned-free beam (rigid-body double root at 0) took 4.5 min, then exit 3."""
@@ -104,7 +99,6 @@ def test_eigenvalues_with_a_rigid_body_mode(files):
     assert np.abs(ours[:-2]).max() < 1e-9 and sum(d["multiplicity"]) == 4
 
 
-@CORE
 @pytest.mark.slow
 @pytest.mark.parametrize("im_max", [3000, 5000])
 def test_eigenvalues_of_an_undamped_cantilever(files, im_max):

@@ -65,7 +65,7 @@ VARIANTS = {
         [".venv/bin/python bench/bench_slew.py --quick --no-peer"],
 }
 # placeholders a document uses in a generic command (not runnable as written)
-PLACEHOLDER = re.compile(r"\b(PROBLEM|MODEL|CONFIG|NAME)\.yaml\b")
+PLACEHOLDER = re.compile(r"\b(PROBLEM|MODEL|CONFIG|NAME|STUDY)\.yaml\b")
 
 
 def _blocks():

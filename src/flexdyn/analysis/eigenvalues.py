@@ -174,9 +174,9 @@ def _undamped(chain, region, t0):
         f = natural_frequencies(chain, omega_max=top * (1.0 + 1e-12)) if top > 0 else None
         r = chain.rigid_body_modes()
         if r and y0 <= 0.0 <= y1:
-            vals.extend([0j] * (2 * r))
-            mult.extend([2 * r] * (2 * r))
-            boxes.extend([(0.0, 0.0, 0.0, 0.0)] * (2 * r))
+            vals.append(0j)                  # one entry per distinct eigenvalue
+            mult.append(2 * r)
+            boxes.append((0.0, 0.0, 0.0, 0.0))
         if f is not None:
             for w, lo, hi, m in zip(f.omega, f.lower, f.upper, f.multiplicity):
                 for sgn in (-1.0, 1.0):
@@ -188,7 +188,7 @@ def _undamped(chain, region, t0):
             evals = f.evaluations
         else:
             evals = 0
-        total = len(vals)
+        total = int(sum(mult))
     else:
         evals = 0
     order = np.lexsort((np.real(vals), np.imag(vals))) if vals else np.zeros(0, int)

@@ -31,6 +31,10 @@ CERTIFICATE = ("Wittrick-Williams count on the exact dynamic stiffness with roun
                "bounds; every frequency enclosed in [lower, upper] by certified counts (every "
                "pivot's sign certain at both ends), none missed below the bound")
 
+#: a chain of point elements has all its natural frequencies below this (rad/s; beyond
+#: it ``omega^2`` would overflow); a count not reached there does not exist
+LUMPED_LIMIT = 1e150
+
 #: largest wave phase (rad) of a member for which double precision can certify counts
 PHASE_LIMIT = 1e11
 
@@ -175,7 +179,10 @@ def _check_range(chain, omega):
     worst, where = 0.0, None
     for i, op in enumerate(prog.ops):
         if op.is_member and hasattr(op, "phase"):
-            ph = op.phase(lap)
+            with np.errstate(all="ignore"):      # an infinite phase is refused below
+                ph = op.phase(lap)
+            if np.isnan(ph):
+                ph = np.inf
             if ph > worst:
                 worst, where = ph, i
     if worst > PHASE_LIMIT:
@@ -234,11 +241,17 @@ def natural_frequencies(chain, *, count: int | None = None, omega_max: float | N
     lo = _low_bound(prog, r, certified)
     if count is not None:
         hi = max(2.0 * lo, prog.frequency_scale())
+        lumped = not any(op.is_member for op in prog.ops)
         while True:
             _check_range(chain, hi)
             j_hi = int(fast(np.array([hi]))[0])
             if j_hi >= r + count:
                 break
+            if lumped and hi > LUMPED_LIMIT:
+                # point elements only: finitely many modes, all below this bound
+                raise InputError(f"the model has {j_hi - r} natural frequencies (point "
+                                 f"elements only), fewer than the {count} asked for",
+                                 field="count")
             hi *= 2.0 if j_hi > r else 4.0
     else:
         hi = float(omega_max)

@@ -516,7 +516,7 @@ def _undamped_roots(chain, modes, omega_max):
     else:
         try:
             f = natural_frequencies(chain, count=modes + 1)
-        except NumericalError:
+        except (NumericalError, InputError):
             # a chain with fewer modes than requested (point elements only): all of them
             f = _all_frequencies(chain, modes + 1)
         vals, mult = _group(1j * f.omega, f.multiplicity, f.lower, f.upper)

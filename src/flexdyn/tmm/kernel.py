@@ -120,6 +120,8 @@ def encode(prog):
         elif isinstance(op, (PointImpedance, Release)):
             if op.damped:
                 raise Unsupported("damped impedance")
+            if np.trim_zeros(np.asarray(op.den, dtype=float), "f").size > 1:
+                raise Unsupported("impedance with internal modes (its J0)")
             codes[-1] = POINTZ if isinstance(op, PointImpedance) else RELEASE
             num, den = _even(op.num), _even(op.den)
             ip.extend([op.dof, len(num), len(den)])

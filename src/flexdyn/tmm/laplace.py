@@ -32,7 +32,9 @@ class Laplace:
     def from_omega(cls, omega) -> "Laplace":
         """Real path: ``s = i*omega`` (undamped analysis), ``s2 = -omega**2``."""
         omega = np.atleast_1d(np.asarray(omega, dtype=float))
-        return cls(s=1j * omega, s2=-(omega**2), real=True)
+        with np.errstate(over="ignore"):       # beyond 1e154 rad/s: inf, refused downstream
+            s2 = -(omega**2)
+        return cls(s=1j * omega, s2=s2, real=True)
 
     @classmethod
     def from_s(cls, s) -> "Laplace":

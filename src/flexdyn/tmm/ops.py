@@ -221,6 +221,8 @@ class PointImpedance(Op):
     def apply(self, state, lap):
         P = self.matrix(lap, state.d)
         state.add_point(P, _rational_bound(self.num, self.den, lap, P) if state.bounded else None)
+        if lap.real:
+            state.add_count(*_internal_modes(self.den, lap))
 
     def transfer(self, lap, kind):
         return point_transfer(self.matrix(lap, kind.d))
@@ -250,6 +252,35 @@ def _even(c, s2):
     """``p(s)`` for a polynomial with only even powers, evaluated at ``s^2``."""
     c = np.asarray(c, dtype=float)[::-1][::2][::-1]
     return np.polyval(c, s2)
+
+
+#: relative distance below which an internal mode's frequency and omega^2 are too close
+#: for the count to say on which side of it omega lies
+INTERNAL_MODE_RTOL = 1e-12
+
+
+def _internal_modes(den, lap):
+    r"""Wittrick-Williams ``J0`` of the network behind a rational impedance (real path).
+
+    ``Z = N(s)/D(s)`` condenses internal degrees of freedom (a motor inertia behind a
+    shaft: ``D = n^2 (J_m s^2 + k_p) + k_s``); held at its terminals, the network vibrates
+    at the zeros of ``D``, ``omega_p^2`` the positive roots of ``D(s^2 = -x)``. Each such
+    mode below ``omega`` is a natural frequency of the clamped network, so it counts in
+    ``J(omega) = J0 + s{K}`` exactly like a member's clamped-clamped modes (Wittrick &
+    Williams 1971). Returns ``(J0 (n,), certain (n,))``, ``(None, None)`` when ``D`` is
+    constant; ``omega`` within :data:`INTERNAL_MODE_RTOL` of a root is uncertain.
+    """
+    c = np.trim_zeros(np.asarray(den, dtype=float), "f")
+    ce = c[::-1][::2]                          # coefficients of s^0, s^2, s^4, ...
+    if ce.size <= 1:
+        return None, None
+    q = (ce * (-1.0) ** np.arange(ce.size))[::-1]    # D(s^2 = -x) as a polynomial in x
+    r = np.roots(q)
+    r = np.real(r[(np.abs(np.imag(r)) <= 1e-12 * np.abs(r)) & (np.real(r) > 0)])
+    x = -np.real(np.asarray(lap.s2))
+    J0 = np.sum(x[:, None] > r[None, :], axis=1).astype(np.int64)
+    ok = np.all(np.abs(x[:, None] - r[None, :]) > INTERNAL_MODE_RTOL * r[None, :], axis=1)
+    return J0, ok
 
 
 def _static(num, den):
@@ -339,6 +370,8 @@ class Release(Op):
             state.release_full(Z, self.dof, EZ)
         else:
             state.release(Z, self.dof, EZ)
+        if lap.real and not self.is_pin:
+            state.add_count(*_internal_modes(self.den, lap))
 
     def transfer(self, lap, kind):
         if self.is_pin:

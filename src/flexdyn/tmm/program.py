@@ -149,9 +149,9 @@ def rigid_modes_of(ops, kind, left, right) -> int:
     M = np.zeros((len(rows), npar))
     for k, r in enumerate(rows):
         M[k, :r.size] = r
-    L = max(sum(op.length for op in ops), 1e-300)
+    L = sum(op.length for op in ops) or 1.0     # a chain of point elements: unscaled
     M[:, list(kind.translations)] *= L          # translations in units of the length
-    nrm = np.linalg.norm(M, axis=1)
+    nrm = np.max(np.abs(M), axis=1)             # (a 2-norm would underflow for tiny L)
     M = M[nrm > 0] / nrm[nrm > 0, None]
     if M.size == 0:
         return npar
