@@ -31,6 +31,12 @@ CERTIFICATE = ("Wittrick-Williams count on the exact dynamic stiffness with roun
                "bounds; every frequency enclosed in [lower, upper] by certified counts (every "
                "pivot's sign certain at both ends), none missed below the bound")
 
+#: points per bracket and round of the count's k-section
+SECTION = 7
+#: Illinois on the characteristic function down to this relative width (the last digits
+#: come from the count's k-section, see :func:`flexdyn.roots.real.refine_by_count`)
+ILLINOIS_RTOL = 1e-11
+
 #: a chain of point elements has all its natural frequencies below this (rad/s; beyond
 #: it ``omega^2`` would overflow); a count not reached there does not exist
 LUMPED_LIMIT = 1e150
@@ -138,10 +144,10 @@ def _counter(prog):
         state["n"] += w.size
         return count_below(prog, w)
 
-    def certified(w, ratio=False):
+    def certified(w, ratio=False, reevaluate=True):
         w = np.asarray(w, dtype=float)
         state["n"] += w.size
-        return count_below(prog, w, certify=True, ratio=ratio)
+        return count_below(prog, w, certify=True, ratio=ratio, reevaluate=reevaluate)
 
     def value(w):
         w = np.asarray(w, dtype=float)
@@ -264,8 +270,11 @@ def natural_frequencies(chain, *, count: int | None = None, omega_max: float | N
     hi, j_hi = _certain_point(certified, hi, +1)
     brackets, _ = bisect_by_count(fast, lo, hi, rtol=1e-9, j_lo=r, j_hi=j_hi,
                                   isolate=True)
-    brackets = illinois(value, brackets, rtol=1e-10)
-    brackets = refine_by_count(fast, brackets, rtol=rtol)
+    # two rounds of 8-section on the count (width / 81) make the value nearly linear in
+    # each bracket, so that Illinois converges superlinearly from the start
+    brackets = refine_by_count(fast, brackets, rtol=1e-3, max_rounds=2, points=SECTION)
+    brackets = illinois(value, brackets, rtol=ILLINOIS_RTOL)
+    brackets = refine_by_count(fast, brackets, rtol=rtol, points=SECTION)
     brackets, widened = certify_brackets(certified, brackets, lo=lo, hi=hi, j_lo=r,
                                          j_hi=j_hi)
     grow = 0.5 * PARAMETER_ROUNDING

@@ -190,12 +190,18 @@ def illinois(value, brackets, *, rtol: float = 4e-15, max_iter: int = 80):
     return out
 
 
-def refine_by_count(count, brackets, *, rtol: float = 4e-15, max_rounds: int = 200):
-    """Continue bisection on the count inside every bracket (batched), to ``rtol``.
+def refine_by_count(count, brackets, *, rtol: float = 4e-15, max_rounds: int = 200,
+                    points: int = 1):
+    """Continue k-section on the count inside every bracket (batched), to ``rtol``.
 
-    The count's pivots carry the eigenvalue's position to the last digits the arithmetic
-    allows; a function value (the characteristic determinant, with its member poles
-    divided out) is noisier near member poles, so the last digits come from the count.
+    Each round evaluates the count at ``points`` equally spaced interior points of every
+    active bracket (all brackets in one batch) and keeps the part that still holds the
+    bracket's eigenvalues: the new lower end is the last point whose count is at most the
+    bracket's index, the new upper end the first whose count reaches index plus
+    multiplicity. A round divides a width by ``points + 1``. The count's pivots carry the
+    eigenvalue's position to the last digits the arithmetic allows; a function value (the
+    characteristic determinant) is noisier near member poles, so the last digits come from
+    the count.
     """
     if not brackets:
         return []
@@ -204,25 +210,38 @@ def refine_by_count(count, brackets, *, rtol: float = 4e-15, max_rounds: int = 2
     ja = np.array([br.index for br in brackets], dtype=np.int64)
     jb = ja + np.array([br.multiplicity for br in brackets], dtype=np.int64)
     done = np.zeros(a.size, dtype=bool)
+    frac = np.arange(1, points + 1) / (points + 1.0)
     for _ in range(max_rounds):
         act = np.flatnonzero(((b - a) > rtol * b) & ~done)
         if act.size == 0:
             break
-        mid = 0.5 * (a[act] + b[act])
-        moving = (mid > a[act]) & (mid < b[act])
+        pts = a[act, None] + (b[act] - a[act])[:, None] * frac[None, :]
+        moving = np.all((pts > a[act, None]) & (pts < b[act, None]), axis=1)
         done[act[~moving]] = True
-        act, mid = act[moving], mid[moving]
+        act, pts = act[moving], pts[moving]
         if act.size == 0:
             break
-        jm = count(mid)
-        left = jm <= ja[act]          # the eigenvalues lie above mid
-        right = jm >= jb[act]         # ... below mid
-        a[act[left]] = mid[left]
-        b[act[right]] = mid[right]
-        # a cluster that the midpoint separates: keep its enclosure as it is
-        done[act[~left & ~right]] = True
+        jm = np.asarray(count(pts.ravel())).reshape(pts.shape)
+        below = jm <= ja[act, None]        # the eigenvalues lie above these points
+        above = jm >= jb[act, None]        # ... below these
+        # last point below and first point above (counts are monotone up to rounding)
+        k_lo = np.where(below.any(axis=1), points - 1 - np.argmax(below[:, ::-1], axis=1), -1)
+        k_hi = np.where(above.any(axis=1), np.argmax(above, axis=1), points)
+        new_a = np.where(k_lo >= 0, pts[np.arange(act.size), np.maximum(k_lo, 0)], a[act])
+        new_b = np.where(k_hi < points, pts[np.arange(act.size), np.minimum(k_hi, points - 1)],
+                         b[act])
+        # a cluster that the points separate, or counts out of order: stop there
+        split = k_hi < k_lo
+        stuck = (new_a == a[act]) & (new_b == b[act])
+        a[act[~split]] = new_a[~split]
+        b[act[~split]] = new_b[~split]
+        done[act[split | stuck]] = True
     return [Bracket(lower=float(x), upper=float(y), multiplicity=br.multiplicity,
                     index=br.index) for x, y, br in zip(a, b, brackets)]
+
+
+#: distances (in units of the refined bracket's width) tried at once in the first round
+FIRST_ROUND = 8.0 ** np.arange(6)
 
 
 def certify_brackets(certified, brackets, *, lo: float, hi: float, j_lo: int, j_hi: int,
@@ -265,6 +284,34 @@ def certify_brackets(certified, brackets, *, lo: float, hi: float, j_lo: int, j_
     moved = np.zeros(x.size, dtype=bool)
     step = np.maximum(width, 1e-14 * np.abs(x))     # current outward step of each point
     x_prev = x.copy()                               # last uncertain position
+    # first round: every end at several distances at once (one batch), the innermost
+    # certain one kept -- most ends are settled here
+    ends = np.flatnonzero(~known)
+    if ends.size:
+        cand = np.clip(x[ends, None] + direction[ends, None] * step[ends, None] *
+                       FIRST_ROUND[None, :], lo, hi)
+        try:        # a cheap screen (no re-evaluation of what is not certain) if offered
+            j, ok = certified(cand.ravel(), reevaluate=False)[:2]
+        except TypeError:
+            j, ok = certified(cand.ravel())[:2]
+        j, ok = np.asarray(j).reshape(cand.shape), np.asarray(ok).reshape(cand.shape)
+        anyok = ok.any(axis=1)
+        k = np.argmax(ok, axis=1)
+        rows = np.arange(ends.size)
+        hit = ends[anyok]
+        kk = k[anyok]
+        x[hit] = cand[rows[anyok], kk]
+        J[hit] = j[rows[anyok], kk]
+        known[hit] = True
+        inner = kk > 0
+        moved[hit[inner]] = True
+        x_prev[hit[inner]] = cand[rows[anyok][inner], kk[inner] - 1]
+        miss = ends[~anyok]
+        moved[miss] = True
+        x_prev[miss] = x[miss] = cand[rows[~anyok], -1]
+        step[miss] = step[miss] * FIRST_ROUND[-1]
+        J[ends[(x[ends] <= lo)]], known[ends[(x[ends] <= lo)]] = j_lo, True
+        J[ends[(x[ends] >= hi)]], known[ends[(x[ends] >= hi)]] = j_hi, True
     for _ in range(max_rounds):
         todo = np.flatnonzero(~known)
         if todo.size == 0:
@@ -294,12 +341,17 @@ def certify_brackets(certified, brackets, *, lo: float, hi: float, j_lo: int, j_
     # tighten: bisect between the last uncertain position and the certain one (a few
     # batched rounds; each halves the overshoot of the last outward step)
     tight = np.flatnonzero(moved & known & (x > lo) & (x < hi))
-    for _ in range(5 if tight.size else 0):
-        trial = 0.5 * (x_prev[tight] + x[tight])
-        j, ok = certified(trial)[:2]
-        good = ok & (j == J[tight])
-        x[tight[good]] = trial[good]
-        x_prev[tight[~good]] = trial[~good]
+    if tight.size:
+        # one batched round: three points between the last uncertain position and the
+        # certain one, the innermost certain one (with the same count) kept
+        f = np.array([0.25, 0.5, 0.75])
+        trial = x_prev[tight, None] + (x[tight] - x_prev[tight])[:, None] * f[None, :]
+        j, ok = certified(trial.ravel())[:2]
+        j, ok = np.asarray(j).reshape(trial.shape), np.asarray(ok).reshape(trial.shape)
+        good = ok & (j == J[tight, None])
+        anyg = good.any(axis=1)
+        kg = np.argmax(good, axis=1)
+        x[tight[anyg]] = trial[np.flatnonzero(anyg), kg[anyg]]
     if not np.all(known):
         from flexdyn.errors import NumericalError
 

@@ -12,9 +12,10 @@ test checks. It returns, per frequency, the Wittrick-Williams count, whether it 
 certain, the margin ratio, and the sign and ``log|F|`` of the entire characteristic
 function (for the Illinois refinement).
 
-Programs it does not cover (parallel elements, rigidly carried DOFs, damping) stay on
-the numpy path. Numba is imported only when a kernel is first needed (its import costs
-about 0.2 s; small chains never need it), and its compiled functions are cached on disk.
+Programs it does not cover (parallel elements, rigidly carried DOFs, damping, impedances
+with internal modes) stay on the numpy path. The kernel is opt-in (``FLEXDYN_KERNEL=numba``
+or ``auto``, see :func:`enabled`): its first use compiles it, which takes about two CPU
+minutes, and its compiled functions are cached on disk.
 """
 
 from __future__ import annotations
@@ -39,11 +40,15 @@ MIN_OPS = 24
 
 def enabled(n_ops: int = MIN_OPS) -> bool:
     """Whether to use the kernel for a program of ``n_ops`` operations: ``FLEXDYN_KERNEL``
-    = ``numba`` (always), ``numpy`` (never), ``auto`` (default: large programs, when numba
-    is installed)."""
+    = ``numpy`` (default: never), ``numba`` (always where it applies), ``auto`` (programs
+    of at least :data:`MIN_OPS` operations) -- when numba is installed.
+
+    The kernel is opt-in: its first use compiles it (about two CPU minutes, then cached on
+    disk), which no command should spend unasked.
+    """
     import os
 
-    mode = os.environ.get("FLEXDYN_KERNEL", "auto").lower()
+    mode = os.environ.get("FLEXDYN_KERNEL", "numpy").lower()
     if mode == "numpy":
         return False
     if mode == "auto" and n_ops < MIN_OPS:

@@ -549,7 +549,7 @@ def _by_band(prog, lap, fn):
         fn(lap.take(idx), _edge(int(b)), idx)
 
 
-def count_below(prog, omega, *, certify=False, ratio=False):
+def count_below(prog, omega, *, certify=False, ratio=False, reevaluate=True):
     """Wittrick-Williams count: number of natural frequencies strictly below each ``omega``.
 
     With ``certify`` also return, per ``omega``, whether the count is certain (every
@@ -557,7 +557,8 @@ def count_below(prog, omega, *, certify=False, ratio=False):
     refined form for those that were not); with ``ratio`` also the largest ratio of a
     pivot's error margin to its smallest eigenvalue (above one: not certain). Without
     ``certify``, a point where a pivot is exactly singular (the count is then undefined)
-    is re-evaluated a few ulps away.
+    is re-evaluated a few ulps away. ``reevaluate=False`` skips the re-evaluation of
+    uncertain counts (a cheap screen: what it calls certain is certain).
     """
     omega = np.asarray(omega, dtype=float)
     out = np.zeros(omega.shape, dtype=np.int64)
@@ -589,7 +590,7 @@ def count_below(prog, omega, *, certify=False, ratio=False):
         good = run(sub, s2max, idx)
         if certify:
             # re-evaluate what is not certain in better-conditioned forms; keep the best
-            for level in (1, 2):
+            for level in ((1, 2) if reevaluate else ()):
                 redo = np.flatnonzero(~ok[idx])
                 if not redo.size:
                     break
