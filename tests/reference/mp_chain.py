@@ -26,7 +26,12 @@ Written for the stress harness and deliberately different from flexdyn everywher
   displacements) and the common state (the sum of the forces) -- so the determinant stays
   entire (no two-port, whose branch clamped-clamped poles would fake sign changes).
 
-Only undamped chains (real omega).
+:func:`determinant` takes a real ``omega`` (undamped chains); :func:`determinant_s` a complex
+``s`` (``omega^2 = -s^2``) for damped and controlled chains, with the items
+``("beam_kv", L, EI, rhoA, eta)`` and ``("timo_kv", L, EI, kGA, rhoA, rhoI, eta)``
+(Kelvin-Voigt: every modulus times ``1 + eta s``, written here from the constitutive law
+``sigma = E (eps + eta eps_dot)``) and ``("pd_joint", to, kp, kd, Jm, n, ks)`` (a PD law
+``kp + kd s`` on the motor angle, ``Zm = kp + kd s + Jm s^2``).
 """
 
 from __future__ import annotations
@@ -37,7 +42,7 @@ DPS = 40
 
 
 def _eb(L, EI, rhoA, w2):
-    EI, rhoA, L = mp.mpf(EI), mp.mpf(rhoA), mp.mpf(L)
+    EI, rhoA, L = mp.mpmathify(EI), mp.mpf(rhoA), mp.mpf(L)
     A = mp.matrix(4, 4)
     A[0, 1] = 1
     A[1, 2] = 1 / EI
@@ -56,8 +61,8 @@ def _eb(L, EI, rhoA, w2):
 def _timo(L, EI, kGA, rhoA, rhoI, w2):
     A = mp.matrix(4, 4)
     A[0, 1] = 1
-    A[0, 3] = 1 / mp.mpf(kGA)
-    A[1, 2] = 1 / mp.mpf(EI)
+    A[0, 3] = 1 / mp.mpmathify(kGA)
+    A[1, 2] = 1 / mp.mpmathify(EI)
     A[2, 1] = -mp.mpf(rhoI) * w2
     A[2, 3] = -1
     A[3, 0] = -mp.mpf(rhoA) * w2
@@ -72,7 +77,7 @@ def _point(Pww, Ppp):
 
 
 def _joint_Z(kp, Jm, n, ks, w2):
-    Zm = mp.mpf(kp) - mp.mpf(Jm) * w2
+    Zm = mp.mpmathify(kp) - mp.mpf(Jm) * w2
     n2 = mp.mpf(n) ** 2
     if ks is None:
         return n2 * Zm, mp.mpf(1)
@@ -237,51 +242,80 @@ def _phase(items, omega):
     ph = 0.0
     for it in items:
         if it[0] in ("beam", "timo"):
-            L, EI, rhoA = it[1], it[2], (it[3] if it[0] == "beam" else it[4])
+            L, EI, rhoA = it[1], abs(it[2]), (it[3] if it[0] == "beam" else it[4])
             ph += L * (rhoA * omega * omega / EI) ** 0.25
             if it[0] == "timo":
-                ph += L * omega * (it[4] / it[3]) ** 0.5
+                ph += L * omega * (it[4] / abs(it[3])) ** 0.5
         elif it[0] == "parallel":
             ph += max(_phase(b, omega) for b in it[1])
     return ph
+
+
+def _at_s(item, s):
+    """A damped or PD item as the undamped item with complex moduli / gains at ``s``."""
+    kind = item[0]
+    if kind == "beam_kv":
+        _, L, EI, rhoA, eta = item
+        return ("beam", L, EI * (1 + eta * s), rhoA)
+    if kind == "timo_kv":
+        _, L, EI, kGA, rhoA, rhoI, eta = item
+        return ("timo", L, EI * (1 + eta * s), kGA * (1 + eta * s), rhoA, rhoI)
+    if kind == "pd_joint":
+        _, to, kp, kd, Jm, n, ks = item
+        return ("joint", to, kp + kd * s, Jm, n, ks)
+    if kind == "parallel":
+        return ("parallel", [[_at_s(it, s) for it in b] for b in item[1]])
+    return item
+
+
+def determinant_s(chain, s):
+    """The determinant of :func:`determinant` at a complex ``s`` (``omega^2 = -s^2``)."""
+    left, right, items = chain
+    with mp.workdps(max(DPS, 40 + int(0.5 * _phase(items, abs(complex(s)))))):
+        s = mp.mpmathify(s)
+        return _determinant(left, right, [_at_s(it, s) for it in items], -s * s)
 
 
 def determinant(chain, omega):
     """Frequency determinant (entire in omega) of ``chain = (left, right, items)``."""
     left, right, items = chain
     with mp.workdps(max(DPS, 40 + int(0.5 * _phase(items, float(omega))))):
-        w2 = mp.mpf(omega) ** 2
-        free = _LEFT_FREE[left]
-        Z = mp.matrix(4, 2)
-        Z[free[0], 0] = 1
-        Z[free[1], 1] = 1
-        rows = []
-        factor = mp.mpf(1)
-        for it in items:
-            if it[0] == "parallel":
-                Z, factor = _parallel_z(Z, it[1], w2, rows, factor)
-                continue
-            if it[0] in ("pin", "support"):
-                rows.append([Z[2 if it[0] == "pin" else 0, j] for j in range(Z.cols)])
-                Zn = mp.matrix(4, Z.cols + 1)
-                for i in range(4):
-                    for j in range(Z.cols):
-                        Zn[i, j] = Z[i, j]
-                Zn[1 if it[0] == "pin" else 3, Z.cols] = 1
-                Z = Zn
-                continue
-            T, f = _transfer(it, w2)
-            if f is not None:
-                factor *= f
-            Z = T * Z
-        for i in _ZERO[right]:
-            rows.append([Z[i, j] for j in range(Z.cols)])
-        n = Z.cols
-        M = mp.matrix(n, n)
-        for r, row in enumerate(rows):
-            for j, v in enumerate(row):
-                M[r, j] = v
-        return mp.det(M) * factor
+        return _determinant(left, right, items, mp.mpf(omega) ** 2)
+
+
+def _determinant(left, right, items, w2):
+    """Determinant of the boundary conditions on the state carried through ``items``."""
+    free = _LEFT_FREE[left]
+    Z = mp.matrix(4, 2)
+    Z[free[0], 0] = 1
+    Z[free[1], 1] = 1
+    rows = []
+    factor = mp.mpf(1)
+    for it in items:
+        if it[0] == "parallel":
+            Z, factor = _parallel_z(Z, it[1], w2, rows, factor)
+            continue
+        if it[0] in ("pin", "support"):
+            rows.append([Z[2 if it[0] == "pin" else 0, j] for j in range(Z.cols)])
+            Zn = mp.matrix(4, Z.cols + 1)
+            for i in range(4):
+                for j in range(Z.cols):
+                    Zn[i, j] = Z[i, j]
+            Zn[1 if it[0] == "pin" else 3, Z.cols] = 1
+            Z = Zn
+            continue
+        T, f = _transfer(it, w2)
+        if f is not None:
+            factor *= f
+        Z = T * Z
+    for i in _ZERO[right]:
+        rows.append([Z[i, j] for j in range(Z.cols)])
+    n = Z.cols
+    M = mp.matrix(n, n)
+    for r, row in enumerate(rows):
+        for j, v in enumerate(row):
+            M[r, j] = v
+    return mp.det(M) * factor
 
 
 def sign(chain, omega):
