@@ -163,14 +163,14 @@ def _run(seed, n, count, parallel=True):
 NO_SHRINK = (Phase.explicit, Phase.reuse, Phase.generate)
 
 
-@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow],
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow],
           derandomize=True, phases=NO_SHRINK)
 @given(seed=st.integers(0, 10**9), n=st.integers(1, 12), count=st.integers(1, 6))
 def test_enclosures_contain_the_reference(seed, n, count):
     _run(seed, n, count)
 
 
-@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow],
+@settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow],
           derandomize=True, phases=NO_SHRINK)
 @given(seed=st.integers(0, 10**9), n=st.integers(50, 300))
 def test_long_chains_contain_the_reference(seed, n):

@@ -28,7 +28,7 @@ BOMB = "\n".join(
     + [f"  - &p{k} {{type: parallel, branches: [" + ", ".join([f"[*p{k - 1}]"] * 9) + "]}"
        for k in range(1, 8)]) + "\n"
 SLOW_SWEEP = ["sweep", str(ROOT / "examples" / "book_arm_controlled.yaml"), "--param",
-              "elements[1].section.outer_radius=0.03:0.08:40", "--eigenvalues",
+              "elements[1].section.outer_radius=0.03:0.08:400", "--eigenvalues",
               "-400:10:-1.3:3000", "--workers", "2"]
 
 

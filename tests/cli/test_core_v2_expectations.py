@@ -96,7 +96,9 @@ def test_eigenvalues_with_a_rigid_body_mode(files):
     ours = ours[np.argsort(ours.imag)]
     lam = np.array([3.926602312047919, 7.068582745628732])
     np.testing.assert_allclose(ours[-2:].imag, lam ** 2, rtol=1e-9)
-    assert np.abs(ours[:-2]).max() < 1e-9 and sum(d["multiplicity"]) == 4
+    # s = 0 twice (one rigid-body mode), values repeated by multiplicity
+    assert len(ours) == d["winding_number"] == 4 and np.abs(ours[:-2]).max() < 1e-9
+    assert sorted(d["multiplicity"]) == [1, 1, 2, 2]
 
 
 @pytest.mark.slow

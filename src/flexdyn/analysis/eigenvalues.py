@@ -56,8 +56,10 @@ class Eigenvalues:
     Attributes
     ----------
     values : ndarray complex
-        Ascending by imaginary part, repeated by multiplicity.
+        Ascending by imaginary part, repeated by multiplicity (so ``len(values)`` equals
+        ``winding_number`` when the region holds every root it counts).
     multiplicity : ndarray int
+        The multiplicity of the eigenvalue each entry belongs to.
     boxes : tuple
         The certifying rectangle of each value.
     winding_number : int
@@ -173,22 +175,22 @@ def _undamped(chain, region, t0):
         top = max(abs(y0), abs(y1))
         f = natural_frequencies(chain, omega_max=top * (1.0 + 1e-12)) if top > 0 else None
         r = chain.rigid_body_modes()
-        if r and y0 <= 0.0 <= y1:
-            vals.append(0j)                  # one entry per distinct eigenvalue
-            mult.append(2 * r)
-            boxes.append((0.0, 0.0, 0.0, 0.0))
+        if r and y0 <= 0.0 <= y1:           # repeated by multiplicity, as everywhere
+            vals += [0j] * (2 * r)
+            mult += [2 * r] * (2 * r)
+            boxes += [(0.0, 0.0, 0.0, 0.0)] * (2 * r)
         if f is not None:
             for w, lo, hi, m in zip(f.omega, f.lower, f.upper, f.multiplicity):
                 for sgn in (-1.0, 1.0):
                     if y0 <= sgn * w <= y1:
-                        vals.append(complex(0.0, sgn * w))
-                        mult.append(int(m))
                         b = (0.0, 0.0, min(sgn * lo, sgn * hi), max(sgn * lo, sgn * hi))
-                        boxes.append(b)
+                        vals += [complex(0.0, sgn * w)] * int(m)
+                        mult += [int(m)] * int(m)
+                        boxes += [b] * int(m)
             evals = f.evaluations
         else:
             evals = 0
-        total = int(sum(mult))
+        total = len(vals)
     else:
         evals = 0
     order = np.lexsort((np.real(vals), np.imag(vals))) if vals else np.zeros(0, int)

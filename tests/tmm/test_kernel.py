@@ -1,0 +1,92 @@
+"""The compiled (numba) count kernel against the batched numpy path it mirrors.
+
+Reference: the numpy path of :func:`flexdyn.tmm.program.count_below` (an independent
+implementation of the same sweep, vectorised over frequency rather than compiled per
+frequency). The two must give the same Wittrick-Williams counts and the same certainty
+at every frequency, and the natural frequencies they lead to must agree to 1e-13 relative
+(both are certified; each enclosure must contain the other's value). Bugs caught: any
+divergence of the kernel's primitives, its rounding-error bounds or its encoding of a
+program (a dropped point element, a wrong member form, a mirrored sweep that meets at
+the wrong node).
+
+Slow: the first use of the kernel compiles it (about two CPU minutes, then cached).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("numba")
+
+from flexdyn.analysis.frequencies import natural_frequencies  # noqa: E402
+from flexdyn.model import Beam, Chain, PointMass, load_model  # noqa: E402
+from flexdyn.tmm import kernel  # noqa: E402
+from flexdyn.tmm.program import count_below, kernel_plan  # noqa: E402
+
+REPRO = __import__("pathlib").Path(__file__).resolve().parents[2] / "examples"
+
+
+def _random_chain(n, seed):
+    rng = np.random.default_rng(seed)
+    els = []
+    for i in range(n):
+        els.append(Beam(length=float(1e-3 * (0.5 + rng.random())), EI=float(1 + 3 * rng.random()),
+                        mass_per_length=float(1 + 3 * rng.random())))
+        if i % 50 == 49:
+            els.append(PointMass(mass=float(1e-4 * rng.random()), inertia=0.0))
+    return Chain(els, left="clamped", right="free")
+
+
+CHAINS = {
+    "random 300-member chain": lambda: _random_chain(300, 7),
+    "book arm": lambda: load_model(REPRO / "book_arm.yaml"),
+    "spatial arm": lambda: load_model(REPRO / "spatial_arm.yaml"),
+}
+
+
+def _both(monkeypatch, fn):
+    out = {}
+    for mode in ("numpy", "numba"):
+        monkeypatch.setenv("FLEXDYN_KERNEL", mode)
+        kernel_plan.cache_clear()
+        out[mode] = fn()
+    kernel_plan.cache_clear()
+    return out["numpy"], out["numba"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(CHAINS))
+def test_kernel_counts_equal_the_numpy_path(name, monkeypatch):
+    chain = CHAINS[name]()
+    prog = chain.program
+    f = natural_frequencies(chain, count=6)
+    omega = np.concatenate([np.linspace(0.0, 1.2 * f.omega[-1], 401)[1:], f.omega * (1 + 1e-9),
+                            f.omega * (1 - 1e-9)])
+    monkeypatch.setenv("FLEXDYN_KERNEL", "numba")
+    kernel_plan.cache_clear()
+    assert kernel_plan(prog, float(omega.max() ** 2), 0) is not None or name == "spatial arm"
+    (c0, ok0, _), (c1, ok1, _) = _both(
+        monkeypatch, lambda: count_below(prog, omega, certify=True, ratio=True))
+    np.testing.assert_array_equal(c1[ok0 & ok1], c0[ok0 & ok1])
+    assert ok1.mean() > 0.99 and ok0.mean() > 0.99
+    assert (np.diff(c1[:400]) >= 0).all()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(CHAINS))
+def test_kernel_frequencies_equal_the_numpy_path(name, monkeypatch):
+    chain = CHAINS[name]()
+    f0, f1 = _both(monkeypatch, lambda: natural_frequencies(chain, count=8))
+    np.testing.assert_allclose(f1.omega, f0.omega, rtol=1e-13)
+    assert (f1.lower <= f0.omega).all() and (f0.omega <= f1.upper).all()
+    assert (f0.lower <= f1.omega).all() and (f1.omega <= f0.upper).all()
+
+
+def test_kernel_is_opt_in(monkeypatch):
+    """Default: never compile unasked (its first compile costs about two CPU minutes)."""
+    monkeypatch.delenv("FLEXDYN_KERNEL", raising=False)
+    assert kernel.enabled(10**6) is False
+    monkeypatch.setenv("FLEXDYN_KERNEL", "auto")
+    assert kernel.enabled(kernel.MIN_OPS - 1) is False
+    assert kernel.enabled(kernel.MIN_OPS) is kernel.available()
