@@ -268,9 +268,13 @@ def test_a_signal_leaves_no_staging_folder_and_no_worker(work, sig, status, name
     """d5 case 3: ``timeout`` and CI send SIGTERM; Ctrl-C sends SIGINT to the process group.
     The command ends with one line, the staging folder is removed and the worker pool is
     terminated (the pipes close: ``communicate`` returns)."""
+    # a foreground job of a terminal has SIGINT at its default; the test runner's workers
+    # (and background jobs of a non-interactive shell) ignore it, and an ignored SIGINT is
+    # inherited -- Python then installs no KeyboardInterrupt handler
     p = subprocess.Popen([sys.executable, "-m", "flexdyn", *SLOW_SWEEP, "--out", "o3"],
                          cwd=work, env=env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                         text=True, start_new_session=True)
+                         text=True, start_new_session=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     assert _wait_for(lambda: len(_children(p.pid)) >= 2 and any(
         ".o3.staging-" in q.name for q in work.iterdir()))
     workers = _children(p.pid)
