@@ -16,7 +16,7 @@ demo: $(STAMP)
 	$(BIN)/flexdyn run examples/book_arm.yaml --out out/demo
 
 test: $(STAMP)
-	MPLBACKEND=Agg OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -q -n 2
+	MPLBACKEND=Agg OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -q -n 2 --durations=20
 
 test-slow: $(STAMP)
 	MPLBACKEND=Agg OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -q -n 2 -m slow

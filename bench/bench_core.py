@@ -154,7 +154,7 @@ def main():
                                        "  - {type: beam, length: 1, EI: 1, mass_per_length: 1}\n")
         t, out = command(["frequencies", str(tmp / "cant.yaml"), "--count", "100", "--json"])
         with mp.workdps(40):
-            ref = np.array([float(mp.findroot(lambda x: mp.cos(x) * mp.cosh(x) + 1,
+            ref = np.array([float(mp.findroot(lambda x: mp.cos(x) + 1 / mp.cosh(x),
                                               (2 * k - 1) * mp.pi / 2)) ** 2
                             for k in range(1, 101)])
         err = float(np.max(np.abs(np.array(out["omega"]) / ref - 1)))

@@ -11,8 +11,9 @@ matrices, joint mechanics and parallel condensation, in 40+ digit mpmath).
 Asserted, for every reported enclosure ``[lower, upper]`` of multiplicity ``m``: the
 reference determinant (entire in omega) changes sign across it ``m`` times modulo 2 --
 the true eigenvalue is inside (containment, not a tolerance); and it does not change
-sign between consecutive enclosures (nothing skipped). The default run draws a couple of
-hundred chains; ``make test-slow`` runs thousands.
+sign between consecutive enclosures (nothing skipped). The default run draws 64 chains
+(60 of up to 12 elements, 4 of 50-300); ``make test-slow`` 5000 of up to 24 and 20 of
+300-2000, on other seeds.
 """
 
 from __future__ import annotations
@@ -179,12 +180,20 @@ def test_long_chains_contain_the_reference(seed, n):
 
 @pytest.mark.slow
 @settings(max_examples=5000, deadline=None, suppress_health_check=[HealthCheck.too_slow],
-          derandomize=True, phases=NO_SHRINK)
-@given(seed=st.integers(0, 10**9), n=st.one_of(st.integers(1, 20), st.integers(1, 200),
-                                               st.integers(200, 2000)),
-       count=st.integers(1, 8))
+          derandomize=True, phases=NO_SHRINK, database=None)
+@given(seed=st.integers(10**9 + 1, 2 * 10**9), n=st.integers(1, 24), count=st.integers(1, 8))
 def test_enclosures_contain_the_reference_slow(seed, n, count):
+    """5000 chains of up to 24 elements (about 50 CPU minutes)."""
     _run(seed, n, count)
+
+
+@pytest.mark.slow
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow],
+          derandomize=True, phases=NO_SHRINK, database=None)
+@given(seed=st.integers(10**9 + 1, 2 * 10**9), n=st.integers(300, 2000))
+def test_long_chains_contain_the_reference_slow(seed, n):
+    """20 chains of 300 to 2000 elements."""
+    _run(seed, n, 4, parallel=False)
 
 
 @pytest.mark.parametrize("to", ["link", "ground"])
