@@ -56,10 +56,8 @@ def test_imports_go_downward(path):
         assert RANK[target] <= me, f"{path.relative_to(SRC)} imports {mod} (a higher layer)"
 
 
-@pytest.mark.parametrize("path", [p for p in FILES if _layer(p) in
-                                  ("tmm", "model", "roots", "analysis")],
-                         ids=lambda p: str(p.relative_to(SRC)))
-def test_no_kind_switches_or_type_ladders_in_the_core(path):
+@pytest.mark.parametrize("path", FILES, ids=lambda p: str(p.relative_to(SRC)))
+def test_no_kind_switches_or_type_ladders_outside_the_elements(path):
     text = path.read_text()
     assert not re.search(r"\.name\s*==\s*[\"'](planar_bending|planar_frame|spatial)", text), \
         "switch on a state kind's name (read the kind's data instead)"

@@ -107,6 +107,8 @@ class Element:
     length: float = 0.0
     #: role in the chain's structural checks (see module docstring)
     rotation_role: ClassVar[str | None] = None
+    #: a distributed member (mass and stiffness along its length)
+    distributed: ClassVar[bool] = False
 
     @property
     def damped(self) -> bool:
@@ -155,6 +157,23 @@ class Element:
         """Field values, for reports and sweeps."""
         return {f.name: getattr(self, f.name) for f in fields(self)}  # type: ignore[arg-type]
 
+    # ---- energies of a fixed planar-bending shape (Rayleigh form of sensitivities) ----
+    def shape_kinematics(self, shape, idx, prev, *, weights):
+        """The kinematic quantities of a fixed planar-bending mode ``shape`` that this
+        element's energies need: ``idx`` the shape's points inside the element, ``prev``
+        the point before it, ``weights(n_intervals, h)`` a quadrature rule (members).
+
+        Used with :meth:`shape_energies` by :mod:`flexdyn.optimize.energies`. The base
+        raises: an element without an energy form is never counted as storing none.
+        """
+        raise ModelError(f"no energy form for element type {self.type_name!r}", field="type")
+
+    def shape_energies(self, kin, omega: float) -> tuple[float, float]:
+        """Strain energy ``U`` and reference kinetic energy ``T*`` (``T = omega^2 T*``) of
+        the fixed shape's kinematics ``kin`` (from :meth:`shape_kinematics` of an element
+        of the same type) with this element's coefficients, at ``omega``."""
+        raise ModelError(f"no energy form for element type {self.type_name!r}", field="type")
+
 
 # --------------------------------------------------------------------------- members
 @dataclass(frozen=True, kw_only=True)
@@ -163,6 +182,7 @@ class Member(Element):
 
     #: the member can be cut at any point (False for composite members)
     splittable: ClassVar[bool] = True
+    distributed: ClassVar[bool] = True
 
     def fields_for(self, kind):
         """The member's fields placed at the kind's DOFs, and the rigidly carried DOFs."""
@@ -228,6 +248,27 @@ class Member(Element):
 
     def undamped(self):
         return replace(self, kelvin_voigt=0.0, damping_per_length=0.0)
+
+    def shape_kinematics(self, shape, idx, prev, *, weights):
+        """Quadrature weights, curvature ``M/EI``, shear strain ``V/kGA`` (Timoshenko),
+        deflection and slope at the member's points (``prev`` is its left end)."""
+        pts = np.concatenate([[prev], idx])
+        n = pts.size - 1
+        wts = weights(n, self.length / n)
+        kga = getattr(self, "kGA", math.inf)
+        gam = shape.V[pts] / kga if math.isfinite(kga) else None
+        return (wts, shape.M[pts] / self.EI, gam, shape.w[pts], shape.psi[pts])
+
+    def shape_energies(self, kin, omega):
+        """``U = 1/2 int(EI kappa^2 + kGA gamma^2) dx``,
+        ``T* = 1/2 int(rhoA w^2 + rhoI psi^2) dx``."""
+        wts, kap, gam, w, psi = kin
+        f = self.EI * kap**2
+        if gam is not None:
+            f = f + self.kGA * gam**2
+        rhoI = getattr(self, "rotary_inertia_per_length", 0.0)
+        return (0.5 * float(np.sum(wts * f)),
+                0.5 * float(np.sum(wts * (self.mass_per_length * w**2 + rhoI * psi**2))))
 
     def clamped_count(self, omega) -> np.ndarray:
         """Number of clamped-clamped natural frequencies of the (planar) member below
@@ -366,6 +407,15 @@ class PointMass(Element):
         K = kind_of(kind)
         return (O.Point(P2=_diag(K, self.mass, self.inertia)),)
 
+    def shape_kinematics(self, shape, idx, prev, *, weights):
+        j = idx[-1]
+        return (shape.w[j], shape.psi[j])
+
+    def shape_energies(self, kin, omega):
+        """``T* = 1/2 (m w^2 + J psi^2)``."""
+        w, psi = kin
+        return 0.0, 0.5 * (self.mass * w**2 + self.inertia * psi**2)
+
 
 @dataclass(frozen=True, kw_only=True)
 class GroundSpring(Element):
@@ -418,6 +468,15 @@ class GroundSpring(Element):
         P1 = mat(self.c, self.c_rot, 0.0) if self.damped else None
         return (O.Point(P0=mat(self.k, self.k_rot, self.k_axial), P1=P1),)
 
+    def shape_kinematics(self, shape, idx, prev, *, weights):
+        j = idx[-1]
+        return (shape.w[j], shape.psi[j])
+
+    def shape_energies(self, kin, omega):
+        """``U = 1/2 (k w^2 + k_rot psi^2)`` (the dampers store none)."""
+        w, psi = kin
+        return 0.5 * (self.k * w**2 + self.k_rot * psi**2), 0.0
+
 
 @dataclass(frozen=True, kw_only=True)
 class RigidBody(Element):
@@ -456,6 +515,14 @@ class RigidBody(Element):
     def mirrored(self):
         return replace(self, cg=self.length - self.cg)
 
+    def shape_kinematics(self, shape, idx, prev, *, weights):
+        return (shape.w[prev], shape.psi[prev])
+
+    def shape_energies(self, kin, omega):
+        """``T* = 1/2 (m (w_a + c psi_a)^2 + J_cg psi_a^2)`` (left-end motion)."""
+        w, psi = kin
+        return 0.0, 0.5 * (self.mass * (w + self.cg * psi) ** 2 + self.inertia_cg * psi**2)
+
 
 # ------------------------------------------------------------------------ releases
 @dataclass(frozen=True, kw_only=True)
@@ -473,6 +540,13 @@ class Hinge(Element):
         K = kind_of(kind)
         return (O.Release(dof=K.rotation_dof(self.axis), num=(float(self.k_rot),)),)
 
+    def shape_kinematics(self, shape, idx, prev, *, weights):
+        return shape.psi[idx[-1]] - shape.psi[prev]
+
+    def shape_energies(self, kin, omega):
+        """``U = 1/2 k_rot (psi_b - psi_a)^2``."""
+        return 0.5 * self.k_rot * kin**2, 0.0
+
 
 @dataclass(frozen=True, kw_only=True)
 class Pin(Element):
@@ -486,6 +560,13 @@ class Pin(Element):
         K = kind_of(kind)
         return (O.Release(dof=K.rotation_dof(self.axis)),)
 
+    def shape_kinematics(self, shape, idx, prev, *, weights):
+        return ()
+
+    def shape_energies(self, kin, omega):
+        """Stores no energy."""
+        return 0.0, 0.0
+
 
 @dataclass(frozen=True, kw_only=True)
 class Support(Element):
@@ -497,6 +578,13 @@ class Support(Element):
     def ops(self, kind):
         K = kind_of(kind)
         return (O.Constrain(rows=np.eye(K.d)[list(K.translations)]),)
+
+    def shape_kinematics(self, shape, idx, prev, *, weights):
+        return ()
+
+    def shape_energies(self, kin, omega):
+        """Stores no energy."""
+        return 0.0, 0.0
 
 
 @dataclass(frozen=True, kw_only=True)

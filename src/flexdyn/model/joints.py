@@ -171,6 +171,20 @@ class Joint(Element):
             return (O.PointImpedance(dof=i, num=N, den=D),)
         return (O.Release(dof=i, num=N, den=D),)
 
+    def shape_kinematics(self, shape, idx, prev, *, weights):
+        """The joint's rotation: the slope (to ground) or the slope jump (elbow)."""
+        j = idx[-1]
+        return shape.psi[j] if self.to == "ground" else shape.psi[j] - shape.psi[prev]
+
+    def shape_energies(self, kin, omega):
+        """``U = 1/2 Z(i omega) theta^2`` with ``Z`` the rotational impedance (controller,
+        motor inertia behind the gear, shaft; real when the joint is undamped): the
+        motor's inertia sits in ``Z``, so ``dL/d(omega^2)`` carries it."""
+        N, D = self.impedance_polys()
+        s = 1j * omega
+        z = float(np.real(np.polyval(N, s) / np.polyval(D, s)))
+        return 0.5 * z * kin**2, 0.0
+
     def undamped(self):
         """The joint with the static gain of its controller (``C(0)``; a huge gain for an
         integrator), motor, gear and shaft kept."""

@@ -22,9 +22,11 @@ derivative of each element's energy coefficients only:
   ground) or ``(psi_b - psi_a)^2`` (elbow), ``Z`` its rotational impedance (motor
   inertia and shaft included, so ``dL/d(omega^2)`` carries them).
 
-The energies are computed here from the mode shape's documented fields (``w, psi, M,
-V`` along ``x`` with ``element``) and the elements' constructor fields. Core v2 will
-give elements an ``energies()`` method; this module is the single place to re-point.
+Each element supplies its own energies of a fixed shape
+(:meth:`~flexdyn.model.elements.Element.shape_kinematics` from the mode shape's documented
+fields ``w, psi, M, V`` along ``x`` with ``element``, and
+:meth:`~flexdyn.model.elements.Element.shape_energies` with its coefficients); an element
+without them raises, and this module reports :class:`NotCovered`.
 Chains whose state is not planar bending, parallel elements, and variables that move a
 station (a length) are not covered: :class:`NotCovered` is raised and the caller uses
 the implicit differentiation of the characteristic function instead.
@@ -47,6 +49,9 @@ _BOOLE = np.array([7.0, 32.0, 12.0, 32.0, 7.0]) * (2.0 / 45.0)
 
 
 def _boole(n_intervals, h):
+    """Composite Boole weights on ``n_intervals`` (a multiple of 4) of width ``h``."""
+    if n_intervals % 4:
+        raise NotCovered("member points are not a multiple of 4 intervals")
     w = np.zeros(n_intervals + 1)
     for g in range(0, n_intervals, 4):
         w[g:g + 5] += _BOOLE * h
@@ -56,11 +61,9 @@ def _boole(n_intervals, h):
 def quadrature_points(chain, omega: float) -> int:
     """Points per member for the mode shape: intervals a multiple of 4, wave phase per
     interval at most 0.05 (Boole's rule then errs by about 1e-11 relative)."""
-    from flexdyn.model.elements import Member
-
     lam = 0.0
     for el in chain.elements:
-        if isinstance(el, Member):
+        if el.distributed:
             ph = el.length * (el.mass_per_length * omega**2 / el.EI) ** 0.25
             kga = getattr(el, "kGA", math.inf)
             if math.isfinite(kga):
@@ -68,14 +71,6 @@ def quadrature_points(chain, omega: float) -> int:
             lam = max(lam, ph)
     q = max(8, int(math.ceil(lam / 0.2)))
     return 4 * min(q, 1000) + 1
-
-
-def _z_at(el, omega):
-    """Rotational impedance ``Z(i omega)`` of a controlled joint (real when undamped)."""
-    N, D = el.impedance_polys()
-    s = 1j * omega
-    z = np.polyval(N, s) / np.polyval(D, s)
-    return float(np.real(z))
 
 
 class ShapeEnergy:
@@ -87,8 +82,7 @@ class ShapeEnergy:
     """
 
     def __init__(self, chain, shape):
-        from flexdyn.model import elements as E
-        from flexdyn.model.joints import Joint
+        from flexdyn.errors import ModelError
 
         if chain.state != "planar_bending":
             raise NotCovered("the energy form covers planar bending chains only")
@@ -100,89 +94,42 @@ class ShapeEnergy:
             idx = np.flatnonzero(el_idx == k)
             if idx.size == 0:
                 raise NotCovered(f"element {k} has no points in the mode shape")
-            prev = idx[0] - 1
-            if isinstance(el, (E.Beam, E.TimoshenkoBeam)):
-                pts = np.concatenate([[prev], idx])
-                n = pts.size - 1
-                if n % 4:
-                    raise NotCovered("member points are not a multiple of 4 intervals")
-                wts = _boole(n, el.length / n)
-                kap = shape.M[pts] / el.EI
-                kga = getattr(el, "kGA", math.inf)
-                gam = shape.V[pts] / kga if math.isfinite(kga) else None
-                self.parts.append(("member", wts, kap, gam, shape.w[pts], shape.psi[pts]))
-            elif isinstance(el, E.PointMass):
-                j = idx[-1]
-                self.parts.append(("mass", shape.w[j], shape.psi[j]))
-            elif isinstance(el, E.RigidBody):
-                self.parts.append(("rigid", shape.w[prev], shape.psi[prev]))
-            elif isinstance(el, E.GroundSpring):
-                j = idx[-1]
-                self.parts.append(("spring", shape.w[j], shape.psi[j]))
-            elif isinstance(el, (E.Hinge, Joint)):
-                j = idx[-1]
-                jump = shape.psi[j] - shape.psi[prev]
-                ground = isinstance(el, Joint) and el.to == "ground"
-                self.parts.append(("rot", shape.psi[j] if ground else jump))
-            elif isinstance(el, (E.Pin, E.Support)):
-                self.parts.append(("none",))
-            else:
-                raise NotCovered(f"no energy form for element type {el.type_name!r}")
-        self.T_ref = self._kinetic(chain)
+            try:
+                self.parts.append(el.shape_kinematics(shape, idx, idx[0] - 1, weights=_boole))
+            except ModelError as exc:
+                raise NotCovered(str(exc)) from None
+        self.T_ref = self._energies(chain, self.omega**2)[1]
 
     def _check_same(self, other):
-        from flexdyn.model.elements import Member, RigidBody
-
         if len(other.elements) != len(self.chain.elements):
             raise NotCovered("the change alters the chain's elements")
         for a, b in zip(self.chain.elements, other.elements):
             if type(a) is not type(b):
                 raise NotCovered("the change alters an element's type")
-            if isinstance(a, (Member, RigidBody)) and a.length != b.length:
+            if a.length != b.length:
                 raise NotCovered("the change moves a station (a length): the shape is not "
                                  "admissible for the changed chain")
 
-    def _kinetic(self, chain):
-        T = 0.0
-        for el, part in zip(chain.elements, self.parts):
-            kind = part[0]
-            if kind == "member":
-                _, wts, _, _, w, psi = part
-                rhoI = getattr(el, "rotary_inertia_per_length", 0.0)
-                T += 0.5 * float(np.sum(wts * (el.mass_per_length * w**2 + rhoI * psi**2)))
-            elif kind == "mass":
-                T += 0.5 * (el.mass * part[1] ** 2 + el.inertia * part[2] ** 2)
-            elif kind == "rigid":
-                wa, pa = part[1], part[2]
-                T += 0.5 * (el.mass * (wa + el.cg * pa) ** 2 + el.inertia_cg * pa**2)
-        return T
-
-    def _strain(self, chain, omega2):
-        U = 0.0
+    def _energies(self, chain, omega2):
+        """``(U, T*)`` of the fixed shape with ``chain``'s coefficients (each element's
+        own :meth:`~flexdyn.model.elements.Element.shape_energies`)."""
         omega = math.sqrt(max(omega2, 0.0))
-        for el, part in zip(chain.elements, self.parts):
-            kind = part[0]
-            if kind == "member":
-                _, wts, kap, gam, _, _ = part
-                f = el.EI * kap**2
-                if gam is not None:
-                    f = f + el.kGA * gam**2
-                U += 0.5 * float(np.sum(wts * f))
-            elif kind == "spring":
-                U += 0.5 * (el.k * part[1] ** 2 + el.k_rot * part[2] ** 2)
-            elif kind == "rot":
-                k = el.k_rot if el.type_name == "hinge" else _z_at(el, omega)
-                U += 0.5 * k * part[1] ** 2
-        return U
+        U = T = 0.0
+        for el, kin in zip(chain.elements, self.parts):
+            u, t = el.shape_energies(kin, omega)
+            U += u
+            T += t
+        return U, T
 
     def lagrangian(self, other, omega2: float) -> float:
         """``L = U - omega2 T*`` of the fixed shape with ``other``'s coefficients."""
         self._check_same(other)
-        return self._strain(other, omega2) - omega2 * self._kinetic(other)
+        U, T = self._energies(other, omega2)
+        return U - omega2 * T
 
     def rayleigh_omega(self) -> float:
         """``sqrt(U / T*)`` of the shape (for a frequency-independent chain): a check."""
-        return math.sqrt(self._strain(self.chain, self.omega**2) / self.T_ref)
+        return math.sqrt(self._energies(self.chain, self.omega**2)[0] / self.T_ref)
 
     def d_lagrangian_d_omega2(self) -> float:
         """``dL/d(omega^2)`` at the shape's frequency (``-T*`` plus joint terms)."""

@@ -48,38 +48,33 @@ def _elements_flat(elements):
 
 
 def chain_mass(chain) -> float:
-    """Total mass (kg) of a chain (parallel branches included)."""
-    from flexdyn.model.elements import Member, PointMass, RigidBody
+    """Total mass (kg) of a chain (parallel branches included): each element carried by a
+    unit translation, ``2 T*`` from its own terms."""
+    from flexdyn.tmm.kinds import kind_of
+    from flexdyn.tmm.program import rigid_inertia
 
-    m = 0.0
-    for el in _elements_flat(chain.elements):
-        if isinstance(el, Member):
-            m += el.mass_per_length * el.length
-        elif isinstance(el, (PointMass, RigidBody)):
-            m += el.mass
-    return m
+    K = kind_of(chain.state)
+    e = np.eye(K.d)[K.transverse[0]]
+    return sum(rigid_inertia(el.ops(K), K, e) for el in _elements_flat(chain.elements))
 
 
 def chain_tip_inertia(chain) -> float:
-    """Rigid-body moment of inertia about the left end (kg m^2), along a straight chain."""
-    from flexdyn.model.elements import Member, PointMass, RigidBody
+    """Rigid-body moment of inertia about the left end (kg m^2), along a straight chain:
+    the chain turned rigidly by a unit angle, ``2 T*`` from the elements' own terms
+    (members ``int rhoA x^2 + rhoI``, masses ``m x^2 + J``, rigid bodies
+    ``m d_cg^2 + J_cg``, a joint to ground its reflected motor inertia)."""
+    from flexdyn.tmm.kinds import kind_of
+    from flexdyn.tmm.program import rigid_rotation_inertia
 
-    J, x = 0.0, 0.0
     for el in chain.elements:
-        if isinstance(el, Member):
-            a, b = x, x + el.length
-            J += el.mass_per_length * (b**3 - a**3) / 3.0
-            J += getattr(el, "rotary_inertia_per_length", 0.0) * el.length
-        elif isinstance(el, PointMass):
-            J += el.mass * x * x + el.inertia
-        elif isinstance(el, RigidBody):
-            d = x + el.cg
-            J += el.mass * d * d + el.inertia_cg
-        elif el.type_name in ("parallel", "angle"):
+        if el.type_name in ("parallel", "angle"):
             raise InputError("tip_inertia needs a straight chain without parallel elements",
                              item="objective", field="tip_inertia")
-        x += el.length
-    return J
+    K = kind_of(chain.state)
+    # undamped: a joint's controller at its static gain (no integrator pole at s = 0)
+    ops = [op for el in chain.elements if el.undamped() is not None
+           for op in el.undamped().ops(K)]
+    return rigid_rotation_inertia(ops, K, K.rotation_dof(None))
 
 
 class Quantity:
@@ -111,10 +106,8 @@ class Mass(Quantity):
 
 def chain_member_mass(chain) -> float:
     """Mass (kg) of the distributed members only."""
-    from flexdyn.model.elements import Member
-
     return sum(el.mass_per_length * el.length for el in _elements_flat(chain.elements)
-               if isinstance(el, Member))
+               if el.distributed)
 
 
 @dataclass(frozen=True)

@@ -160,18 +160,26 @@ def rigid_modes_of(ops, kind, left, right) -> int:
     return npar - rank
 
 
-def rigid_rotation_inertia(ops, kind, dof) -> float:
-    """Moment of inertia of ``ops`` turned rigidly by a unit angle about rotation ``dof``
-    at their left end: ``2 T*`` from the operations' own terms at zero frequency."""
+def rigid_inertia(ops, kind, motion) -> float:
+    """``2 T*`` of ``ops`` carried rigidly by the motion ``motion`` (a ``(d,)`` vector of
+    their left end's displacements: a unit translation gives their mass, a unit rotation
+    their moment of inertia about the left end), from the operations' own terms at zero
+    frequency."""
     kind = kind_of(kind)
-    X = np.zeros((kind.d, 1))
-    X[dof, 0] = 1.0
+    X = np.asarray(motion, dtype=float).reshape(kind.d, 1)
     T = 0.0
     for op in ops:
         Xb = op.kinematics(kind, X, lambda Y, _dof: Y, lambda _rows: None)
         T += op.undamped().energies(kind, 0.0, X[:, 0], Xb[:, 0])[1]
         X = Xb
     return 2.0 * T
+
+
+def rigid_rotation_inertia(ops, kind, dof) -> float:
+    """Moment of inertia of ``ops`` turned rigidly by a unit angle about rotation ``dof``
+    at their left end (:func:`rigid_inertia`)."""
+    kind = kind_of(kind)
+    return rigid_inertia(ops, kind, np.eye(kind.d)[dof])
 
 
 def geometry(prog):
