@@ -207,3 +207,25 @@ def test_python_form_equals_the_yaml_form(tmp_path):
     a, b = optimize(py), optimize(ym)
     assert a.status == b.status == "optimal"
     assert a.variables == b.variables and a.objective == b.objective
+
+
+def test_mass_and_tip_inertia_from_the_elements_own_terms():
+    """Closed forms: ``J = n^2 J_m + rhoA L^3 / 3 + m L^2 + J_tip`` about the base (a PID's
+    integrator does not enter), and the mass of a frame with a parallel element and an
+    angle is the sum of ``rhoA L`` and the point masses."""
+    from flexdyn.model import Beam, Chain, Controller, Joint, PointMass, chain_from_dict
+    from flexdyn.optimize.quantities import chain_mass, chain_tip_inertia
+
+    ch = Chain([Joint(controller=Controller.pid(kp=50.0, kd=2.0, ki=5.0), motor_inertia=0.01,
+                      gear_ratio=3.0),
+                Beam(length=1.2, EI=1.0, mass_per_length=2.0),
+                PointMass(mass=0.5, inertia=0.02)], left="pinned", right="free")
+    assert abs(chain_tip_inertia(ch) - (9 * 0.01 + 2.0 * 1.2**3 / 3 + 0.5 * 1.2**2 + 0.02)) < 1e-12
+    beam = {"type": "beam", "length": 0.7, "EI": 1.0, "EA": 100.0, "mass_per_length": 1.5}
+    frame = chain_from_dict({"state": "planar_frame",
+                             "boundary": {"left": "clamped", "right": "free"},
+                             "elements": [{"type": "parallel", "branches": [[beam], [beam]]},
+                                          {"type": "angle", "angle_deg": 35},
+                                          dict(beam, length=0.4),
+                                          {"type": "mass", "mass": 0.3, "inertia": 0.0}]})
+    assert abs(chain_mass(frame) - (2 * 1.5 * 0.7 + 1.5 * 0.4 + 0.3)) < 1e-12

@@ -168,9 +168,11 @@ class Chain:
         for op in self.program.ops:
             if op.is_member:
                 return True
-            P1 = op.dynamic(one, K)
-            if P1 is not None and np.any(P1 != op.dynamic(zero, K)):
-                return True
+            # an integrator's impedance is infinite at zero frequency: it differs (no warning)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                P1 = op.dynamic(one, K)
+                if P1 is not None and np.any(P1 != op.dynamic(zero, K)):
+                    return True
         return False
 
     # --------------------------------------------------------------- geometry
