@@ -216,3 +216,21 @@ def test_a_joint_with_a_flexible_shaft_keeps_its_motor_mode(to):
                                   ("beam", 0.5, 1.0, 1.0)])
     res = check(chain, ref, 6)
     assert res.omega[-1] > 2 * math.sqrt((kp + ks / n**2) / Jm)
+
+
+@pytest.mark.parametrize("where", ["after", "before"])
+def test_a_ground_spring_inside_a_parallel_branch_restrains_the_chain(where):
+    """A free-free beam with a parallel element whose second branch holds a ground spring:
+    one rigid-body mode (rotation about the spring), not two; the frequencies are the
+    reference's (seed 1_106_400_224 of the slow harness found the spring ignored: a
+    certified spectrum that skipped its lowest mode)."""
+    k = 3.0
+    b = Beam(length=1.0, EI=1.0, mass_per_length=1.0)
+    g = GroundSpring(k=k, k_rot=0.0)
+    branch = [b, g] if where == "after" else [g, b]
+    chain = Chain([b, Parallel(branches=[[b], branch])], left="free", right="free")
+    rb, rg = ("beam", 1.0, 1.0, 1.0), ("spring", k, 0.0)
+    ref = ("free", "free", [rb, ("parallel", [[rb], [rb, rg] if where == "after" else [rg, rb]])])
+    assert chain.rigid_body_modes() == 1
+    res = check(chain, ref, 4)
+    assert res is not None and res.rigid_body_modes == 1

@@ -665,12 +665,29 @@ class Composite(Op):
                          length=self.length, d=self.d)
 
     def kinematics(self, kind, X, new_parameter, fix):
-        from flexdyn.tmm.program import rigid_modes_of
+        """Every branch carries the start's motion through its own operations (its
+        releases add parameters, its ground springs and supports constrain them); the
+        branches' end motions must be equal."""
+        def pad(Y, n):
+            if Y.shape[1] == n:
+                return Y
+            Z = np.zeros((Y.shape[0], n))
+            Z[:, :Y.shape[1]] = Y
+            return Z
 
+        end = None
         for b in self.branches:
-            for _ in range(rigid_modes_of(b, kind, "clamped", "clamped")):
-                X = new_parameter(X, None)
-        return kind.rigid_link(self.length) @ X
+            Y = X
+            for op in b:
+                Y = op.kinematics(kind, Y, new_parameter, fix)
+            if end is None:
+                end = Y
+            else:
+                n = max(end.shape[1], Y.shape[1])
+                fix(pad(Y, n) - pad(end, n))
+                end = pad(end, n)
+            X = pad(X, max(X.shape[1], end.shape[1]))
+        return end
 
     def scale(self, total_length):
         return tuple(s for b in self.branches for op in b for s in op.scale(total_length))
