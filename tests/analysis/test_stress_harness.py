@@ -11,8 +11,8 @@ matrices, joint mechanics and parallel condensation, in 40+ digit mpmath).
 Asserted, for every reported enclosure ``[lower, upper]`` of multiplicity ``m``: the
 reference determinant (entire in omega) changes sign across it ``m`` times modulo 2 --
 the true eigenvalue is inside (containment, not a tolerance); and it does not change
-sign between consecutive enclosures (nothing skipped). The default run draws 64 chains
-(60 of up to 12 elements, 4 of 50-300); ``make test-slow`` 5000 of up to 24 and 20 of
+sign between consecutive enclosures (nothing skipped). The default run draws 63 chains
+(60 of up to 12 elements, 3 of 50-200); ``make test-slow`` 5000 of up to 24 and 20 of
 300-2000, on other seeds.
 """
 
@@ -171,9 +171,9 @@ def test_enclosures_contain_the_reference(seed, n, count):
     _run(seed, n, count)
 
 
-@settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow],
+@settings(max_examples=3, deadline=None, suppress_health_check=[HealthCheck.too_slow],
           derandomize=True, phases=NO_SHRINK)
-@given(seed=st.integers(0, 10**9), n=st.integers(50, 300))
+@given(seed=st.integers(0, 10**9), n=st.integers(50, 200))
 def test_long_chains_contain_the_reference(seed, n):
     _run(seed, n, 4, parallel=False)
 

@@ -318,5 +318,22 @@ def _determinant(left, right, items, w2):
     return mp.det(M) * factor
 
 
-def sign(chain, omega):
-    return int(mp.sign(determinant(chain, omega)))
+class ReferenceUndecided(ArithmeticError):
+    """The determinant's sign did not settle with growing precision."""
+
+
+def sign(chain, omega, *, extra=(0, 30, 90, 270)):
+    """Sign of :func:`determinant`, trusted only when two working precisions (``extra``
+    digits more than the phase needs, successively) give the same nonzero sign: releases
+    across very short members cancel digits that the phase alone does not predict."""
+    left, right, items = chain
+    base = max(DPS, 40 + int(0.5 * _phase(items, float(omega))))
+    prev = None
+    for e in extra:
+        with mp.workdps(base + e):
+            s = int(mp.sign(_determinant(left, right, items, mp.mpf(omega) ** 2)))
+        if s != 0 and s == prev:
+            return s
+        prev = s
+    raise ReferenceUndecided(f"reference sign at omega = {omega!r} undecided up to "
+                             f"{base + extra[-1]} digits")
