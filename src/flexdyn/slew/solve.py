@@ -6,9 +6,17 @@
    constraints, targets outside the reachable subspace, a final-time bound below the
    minimum-energy bound of :mod:`flexdyn.slew.reachability`) that raise
    :class:`~flexdyn.errors.InfeasibleError` naming the constraint;
-2. a solve on a uniform mesh (``intervals`` x Radau degree ``degree``) spanning the
-   final-time guess (given, or derived from the problem), with the NLP scaled by the
-   problem's magnitudes;
+2. a solve on a uniform mesh spanning the final-time guess (given, or derived from the
+   problem), with the NLP scaled by the problem's magnitudes: ``intervals`` x Radau degree
+   ``degree``, and at least ``intervals_per_period`` intervals per period of the fastest
+   oscillatory mode of linear dynamics (:func:`first_intervals`). An interval that spans
+   several periods of a stiff mode makes the exact zero-order hold
+   :math:`\Gamma(h) = \int_0^h e^{As} B\, ds` wind round as ``h`` changes, the NLP turns
+   oscillatory in the final time, and IPOPT can stop at a point of local infeasibility;
+   a failure that IPOPT calls infeasible is then confirmed (:meth:`_Run.confirm_infeasible`)
+   on the convex fixed-time problems before it is reported: when one of them has a
+   solution, the minimum-time problem is re-solved from it and infeasibility is never
+   claimed;
 3. switch-time refinement (:mod:`flexdyn.slew.refine`) repeated until the control
    structure is stable, warm-started from the previous solve;
 4. mesh refinement where the propagated trajectory violates a path constraint
@@ -93,6 +101,15 @@ class Collocation:
         (:func:`flexdyn.slew.reachability.problem_scaling`: the final-time guess, the
         control bounds, the states of the minimum-energy transfer), so that a problem
         and its nondimensional form are solved alike.
+    intervals_per_period : float
+        The first mesh has at least this many intervals per period of the fastest
+        oscillatory mode of linear dynamics (:func:`first_intervals`; 0 switches it off).
+    max_first_intervals : int
+        Cap on the intervals of the first mesh.
+    feasibility_rounds : int
+        Fixed-time problems tried (at ``t_guess * 2^k``, within the time bounds) before an
+        IPOPT infeasibility verdict on the first solve of linear dynamics is reported
+        (:meth:`_Run.confirm_infeasible`).
     """
 
     intervals: int = 60
@@ -116,6 +133,27 @@ class Collocation:
     optimal_tol: float = 1e-7
     convergence_max_intervals: int = 1000
     scale: bool = True
+    intervals_per_period: float = 2.0
+    max_first_intervals: int = 2000
+    feasibility_rounds: int = 3
+
+
+def first_intervals(problem: SlewProblem, method: Collocation, t_final: float) -> int:
+    r"""Intervals of the first uniform mesh over ``t_final``.
+
+    ``max(intervals, ceil(intervals_per_period * omega_max * t_final / (2 pi)))`` with
+    :math:`\omega_{max} = \max_k |\mathrm{Im}\,\lambda_k(A)|` for linear dynamics (the
+    default of 2 per period keeps :math:`\omega_{max} h \le \pi`, where the zero-order
+    hold of every mode is a rotation of less than half a turn), at most
+    ``max_first_intervals``; ``intervals`` for nonlinear dynamics.
+    """
+    n = int(method.intervals)
+    lin = problem.dynamics.linear
+    if lin is None or method.intervals_per_period <= 0 or not np.isfinite(t_final):
+        return n
+    w = float(np.max(np.abs(np.linalg.eigvals(np.asarray(lin[0], float)).imag), initial=0.0))
+    need = int(np.ceil(method.intervals_per_period * w * t_final / (2.0 * np.pi)))
+    return max(n, min(need, int(method.max_first_intervals)))
 
 
 def check_consistency(problem: SlewProblem) -> None:
@@ -326,11 +364,72 @@ class _Run:
                            degree=warm_start.raw.tables.degree,
                            guess=_guess_from(warm_start.raw), **self.kw)
         else:
-            mesh = Mesh.uniform(intervals=method.intervals, n_controls=problem.n_controls,
-                                t_final=self.t_guess)
-            raw = self.nlp(problem, mesh=mesh, degree=method.degree, **self.kw)
+            mesh = Mesh.uniform(intervals=first_intervals(problem, method, self.t_guess),
+                                n_controls=problem.n_controls, t_final=self.t_guess)
+            try:
+                raw = self.nlp(problem, mesh=mesh, degree=method.degree, **self.kw)
+            except InfeasibleError as exc:
+                return self.confirm_infeasible(exc)
         self.history.append(_history(raw, "uniform"))
         return raw
+
+    def confirm_infeasible(self, exc):
+        r"""After IPOPT called the first solve infeasible: look for a feasible trajectory.
+
+        IPOPT's verdict is local (its restoration phase stopped at a minimum of the
+        constraint violation); on a nonconvex NLP it proves nothing. With linear dynamics
+        and the final time fixed at :math:`T`, the minimum-effort problem
+        (:math:`\min \int u^T u\,dt` under the same constraints) is convex, so its
+        verdict is global for that mesh. It is solved at
+        :math:`T = t_{guess} 2^k`, ``k < feasibility_rounds``, within the time bounds.
+        The first one that has a solution warm-starts the minimum-time solve (history
+        step ``uniform (from the fixed-time solve at t_f = T)``); if that solve still
+        fails, the error is a :class:`ConvergenceError` saying that a feasible
+        trajectory exists. When every fixed-time problem is infeasible too, ``exc`` is
+        raised (the original verdict, now confirmed at those times).
+        """
+        from dataclasses import replace
+
+        from flexdyn.slew.problem import Objective
+
+        problem, method = self.problem, self.method
+        if problem.dynamics.linear is None or problem.nonlinear_path:
+            raise exc     # nonlinear: no convex fixed-time problem to confirm it on
+        lo, hi = problem.time.lower, problem.time.upper
+        times = []
+        for k in range(max(int(method.feasibility_rounds), 0)):
+            T = float(min(max(self.t_guess * 2.0 ** k, lo), hi))
+            if T > 0 and T not in times:
+                times.append(T)
+        su = self.kw["scaling"].u if "scaling" in self.kw else np.ones(problem.n_controls)
+        for T in times:
+            fixed = problem.with_changes(
+                time=TimeSpec(guess=T, lower=T, upper=T),
+                objective=Objective(time=0.0, effort=1.0 / (T * float(np.sum(su ** 2)))))
+            mesh = Mesh.uniform(intervals=first_intervals(problem, method, T),
+                                n_controls=problem.n_controls, t_final=T)
+            kw = dict(self.kw)
+            if method.scale:
+                kw["scaling"] = problem_scaling(problem, T)
+            try:
+                feas = self.nlp(fixed, mesh=mesh, degree=method.degree, **kw)
+            except (ConvergenceError, InfeasibleError) as e2:
+                self.history.append(_discarded(f"feasibility check at t_f = {T:.6g}", mesh, e2))
+                continue
+            self.history.append(_history(feas, f"feasibility check at t_f = {T:.6g}"))
+            label = f"uniform (from the fixed-time solve at t_f = {T:.6g})"
+            try:
+                raw = self.nlp(problem, mesh=mesh, degree=method.degree,
+                               guess=_guess_from(feas), **kw)
+            except (ConvergenceError, InfeasibleError) as e3:
+                raise ConvergenceError(
+                    f"the minimum-time solve of problem '{problem.name}' failed ("
+                    f"{e3.message.split(';')[0]}), but the problem is "
+                    f"feasible: a trajectory meeting every constraint exists at t_f = {T:.6g}",
+                    advice="give a better final-time guess or more intervals") from exc
+            self.history.append(_history(raw, label))
+            return raw
+        raise exc
 
     def split_at_jumps(self, raw):
         """Split the intervals at control jumps, ``jump_rounds`` times (before reading arcs)."""
