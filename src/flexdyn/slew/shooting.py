@@ -114,16 +114,13 @@ class ShootingResult(TranscriptionResult):
         nodes = self.t_nodes
         tc = np.clip(t, 0.0, nodes[-1])
         idx = np.clip(np.searchsorted(nodes, tc, side="right") - 1, 0, len(nodes) - 2)
+        dt = np.maximum(tc - nodes[idx], 0.0)
         out = np.empty((self.X.shape[0], t.size))
-        for i in np.unique(idx):
-            sel = np.nonzero(idx == i)[0]
-            for j in sel:
-                dt = tc[j] - nodes[i]
-                if dt <= 0:
-                    out[:, j] = self.X[:, i]
-                else:
-                    Ad, Bd = lin.step(dt)
-                    out[:, j] = Ad @ self.X[:, i] + Bd @ self.U[:, i]
+        for a in range(0, t.size, 4096):        # batched exponentials, bounded memory
+            sl = slice(a, min(a + 4096, t.size))
+            Ad, Bd = lin.steps(dt[sl])
+            out[:, sl] = (np.einsum("kij,jk->ik", Ad, self.X[:, idx[sl]])
+                          + np.einsum("kij,jk->ik", Bd, self.U[:, idx[sl]]))
         return out
 
 

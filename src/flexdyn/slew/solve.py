@@ -1,4 +1,4 @@
-"""The transcription method object and the solve driver (problem -> method -> solution).
+r"""The transcription method object and the solve driver (problem -> method -> solution).
 
 :class:`Collocation` holds the method's settings; :func:`solve` runs
 
