@@ -106,3 +106,35 @@ def test_stiff_and_soft_arm_minimum_time_match_the_switching_equations(EI):
     assert abs(s.t_final - _reference_time(omega)) <= 1e-7, (s.t_final, _reference_time(omega))
     assert s.verification.final_error_rel <= 1e-6
     assert not s.arm.spillover
+
+
+def test_false_infeasibility_is_not_reported():
+    """With the former first mesh (60 intervals, two periods of the mode each:
+    ``intervals_per_period=0``) IPOPT calls the first solve infeasible; the convex
+    fixed-time check finds a trajectory, the minimum-time solve restarts from it and ends
+    at the switching equations' time (1e-7 s; measured 7e-9 s)."""
+    from flexdyn.slew.solve import Collocation, solve
+
+    p = _problem(5.0e3).with_changes(arm=None)
+    s = solve(p, method=Collocation(intervals_per_period=0))
+    steps = [h["step"] for h in s.history]
+    assert steps[0].startswith("feasibility check at t_f = ") and \
+        steps[1].startswith("uniform (from the fixed-time solve")
+    assert s.history[0]["intervals"] == 60
+    assert s.status.startswith("optimal")
+    assert abs(s.t_final - _reference_time(_first_frequency(5.0e3))) <= 1e-7
+
+
+def test_true_infeasibility_is_still_reported(double_integrator):
+    """The confirmation must not hide a real verdict: the double integrator (distance 1,
+    |u| <= 1: minimum time exactly 2, bang-bang) with t_f fixed at 1.95, above the
+    minimum-energy bound 12^(1/4) = 1.861 so that only the NLP can tell; the convex
+    fixed-time check is infeasible too, and the error names the bound and the minimum."""
+    from flexdyn.errors import InfeasibleError
+    from flexdyn.slew import TimeSpec, solve
+
+    p = double_integrator().with_changes(time=TimeSpec(guess=1.95, lower=1.95, upper=1.95))
+    with pytest.raises(InfeasibleError) as info:
+        solve(p)
+    assert info.value.message.startswith(
+        "problem 'DI': the fixed final time 1.95 is below the minimum time 2 ")
