@@ -210,17 +210,6 @@ class LinearDynamics(_DynamicsBase):
         E = scipy.linalg.expm(aug)
         return E[:n, :n], E[:n, n:]
 
-    def steps(self, h) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`step` for every entry of ``h`` at once -> ``(k, n, n)``, ``(k, n, m)``
-        (one batched ``scipy.linalg.expm`` call)."""
-        h = np.atleast_1d(np.asarray(h, dtype=float))
-        n, m = self.B.shape
-        aug = np.zeros((n + m, n + m))
-        aug[:n, :n] = self.A
-        aug[:n, n:] = self.B
-        E = scipy.linalg.expm(aug[None, :, :] * h[:, None, None])
-        return E[:, :n, :n], E[:, :n, n:]
-
 
 @dataclass(frozen=True, eq=False)
 class NonlinearDynamics(_DynamicsBase):

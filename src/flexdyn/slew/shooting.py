@@ -108,19 +108,27 @@ class ShootingResult(TranscriptionResult):
     nodes by exact propagation (:meth:`state_at`)."""
 
     def state_at(self, t) -> np.ndarray:
-        """Exact states at times ``t`` (propagated from the left node) -> ``(n, len(t))``."""
+        """Exact states at times ``t`` -> ``(n, len(t))``: propagated from the left node
+        through the earlier samples of the same interval, one exponential per distinct
+        step length (a few on a uniform grid, instead of one per sample)."""
         lin = self.problem.dynamics
         t = np.atleast_1d(np.asarray(t, dtype=float))
         nodes = self.t_nodes
         tc = np.clip(t, 0.0, nodes[-1])
         idx = np.clip(np.searchsorted(nodes, tc, side="right") - 1, 0, len(nodes) - 2)
-        dt = np.maximum(tc - nodes[idx], 0.0)
         out = np.empty((self.X.shape[0], t.size))
-        for a in range(0, t.size, 4096):        # batched exponentials, bounded memory
-            sl = slice(a, min(a + 4096, t.size))
-            Ad, Bd = lin.steps(dt[sl])
-            out[:, sl] = (np.einsum("kij,jk->ik", Ad, self.X[:, idx[sl]])
-                          + np.einsum("kij,jk->ik", Bd, self.U[:, idx[sl]]))
+        steps = {}     # exact steps by their exact length (a uniform grid has a few)
+        order = np.argsort(tc, kind="stable")
+        for i in np.unique(idx):
+            x, u, t_prev = self.X[:, i], self.U[:, i], nodes[i]
+            for j in order[idx[order] == i]:      # propagated sample to sample, in order
+                d = float(tc[j] - t_prev)
+                if d > 0:
+                    if d not in steps:
+                        steps[d] = lin.step(d)
+                    Ad, Bd = steps[d]
+                    x, t_prev = Ad @ x + Bd @ u, tc[j]
+                out[:, j] = x
         return out
 
 
