@@ -108,22 +108,27 @@ class ShootingResult(TranscriptionResult):
     nodes by exact propagation (:meth:`state_at`)."""
 
     def state_at(self, t) -> np.ndarray:
-        """Exact states at times ``t`` (propagated from the left node) -> ``(n, len(t))``."""
+        """Exact states at times ``t`` -> ``(n, len(t))``: propagated from the left node
+        through the earlier samples of the same interval, one exponential per distinct
+        step length (a few on a uniform grid, instead of one per sample)."""
         lin = self.problem.dynamics
         t = np.atleast_1d(np.asarray(t, dtype=float))
         nodes = self.t_nodes
         tc = np.clip(t, 0.0, nodes[-1])
         idx = np.clip(np.searchsorted(nodes, tc, side="right") - 1, 0, len(nodes) - 2)
         out = np.empty((self.X.shape[0], t.size))
+        steps = {}     # exact steps by their exact length (a uniform grid has a few)
+        order = np.argsort(tc, kind="stable")
         for i in np.unique(idx):
-            sel = np.nonzero(idx == i)[0]
-            for j in sel:
-                dt = tc[j] - nodes[i]
-                if dt <= 0:
-                    out[:, j] = self.X[:, i]
-                else:
-                    Ad, Bd = lin.step(dt)
-                    out[:, j] = Ad @ self.X[:, i] + Bd @ self.U[:, i]
+            x, u, t_prev = self.X[:, i], self.U[:, i], nodes[i]
+            for j in order[idx[order] == i]:      # propagated sample to sample, in order
+                d = float(tc[j] - t_prev)
+                if d > 0:
+                    if d not in steps:
+                        steps[d] = lin.step(d)
+                    Ad, Bd = steps[d]
+                    x, t_prev = Ad @ x + Bd @ u, tc[j]
+                out[:, j] = x
         return out
 
 
