@@ -57,6 +57,9 @@ SLOW = {
     ".venv/bin/python bench/run_all.py feedforward",
     ".venv/bin/python bench/bench_slew.py [--quick] [--no-peer]",
     ".venv/bin/python examples/lumped/crane_design.py",
+    # two minutes (the slew's 600-interval refinement and the exact-arm check); also run
+    # with its report checked by tests/cases/test_arm_study.py (slow)
+    "flexdyn arm-study examples/book_arm_slew.yaml --out out/book_study",
 }
 # commands whose variants are chosen here: the full slew benchmark (with its peer) is
 # `make bench`'s job; the suite runs its quick form
