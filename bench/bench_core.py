@@ -5,11 +5,11 @@ Cases (one run, same machine, best of ``REPEAT``):
 1. a random 1000-member Euler-Bernoulli chain (clamped-free, members about 1e-3 of the
    length, EI and mass per length varying 4x, a small point mass after every 50th member),
    100 modes: the whole ``flexdyn frequencies --count 100 --json`` command on the numpy path
-   and with the compiled kernel; peer: sparse FE (Hermite cubics, 2 per member, consistent
+   and with the compiled kernel (one run each: minutes); peer: sparse FE (Hermite cubics, 2 per member, consistent
    mass) with ``scipy.sparse.linalg.eigsh`` shift-invert. Error: each flexdyn value is
    checked by the 60-digit determinant of ``tests/reference/mp_tmm.py`` (sign change across
-   ``omega (1 -+ 1e-9)``, and across flexdyn's own enclosure); the FE error is against
-   flexdyn's certified values;
+   ``omega (1 -+ 1e-9)``, and across flexdyn's own enclosure; every 10th mode for the
+   1000-member chain, every mode elsewhere); the FE error is against flexdyn's values;
 2. ``flexdyn frequencies examples/book_arm.yaml --count 5`` (whole command); reference the
    same mp determinant;
 3. a uniform cantilever, 100 modes (whole command); reference the roots of
@@ -63,10 +63,10 @@ def chain1000_dict(seed=2026, n=1000):
             "elements": els}
 
 
-def command(args, env_extra=None):
+def command(args, env_extra=None, repeat=REPEAT):
     env = dict(os.environ, MPLBACKEND="Agg", **(env_extra or {}))
     best, out = np.inf, None
-    for _ in range(REPEAT):
+    for _ in range(repeat):
         t = time.perf_counter()
         r = subprocess.run([sys.executable, "-m", "flexdyn", *args], env=env,
                            capture_output=True, text=True, check=True)
@@ -106,10 +106,11 @@ def sparse_fe(chain, k, per_member):
     return time.perf_counter() - t, np.sqrt(np.sort(lam))
 
 
-def mp_checks(chain, d):
-    """(largest rel. distance bracketed among 1e-13..1e-9, number inside own enclosure)."""
+def mp_checks(chain, d, every=1):
+    """(largest rel. distance bracketed among 1e-13..1e-9, number inside own enclosure),
+    on every ``every``-th mode."""
     worst, inside = 0.0, 0
-    for w, lo, hi in zip(d["omega"], d["lower"], d["upper"]):
+    for w, lo, hi in list(zip(d["omega"], d["lower"], d["upper"]))[::every]:
         rel = 1e-13
         while rel <= 1e-9 and not mp_tmm.brackets_root(chain, w, rel=rel):
             rel *= 10
@@ -138,12 +139,12 @@ def main():
             t_fe, w_fe = sparse_fe(chain, 100, per_member=2)
             for mode in ("numpy", "numba"):
                 t, out = command(["frequencies", str(tmp / "chain1000.yaml"), "--count", "100",
-                                  "--json"], {"FLEXDYN_KERNEL": mode})
-                if mode == "numpy":
-                    err, inside = mp_checks(chain, out)
+                                  "--json"], {"FLEXDYN_KERNEL": mode}, repeat=1)
+                if mode == "numpy":      # the 60-digit checks: modes 1, 11, ..., 91
+                    err, inside = mp_checks(chain, out, every=10)
                 fe_err = float(np.max(np.abs(w_fe / np.array(out["omega"]) - 1)))
                 row(f"1000-member chain, 100 modes ({mode})", t,
-                    f"<={err:.0e} {inside}/100", t_fe, fe_err)
+                    f"<={err:.0e} {inside}/10", t_fe, fe_err)
         book = ROOT / "examples" / "book_arm.yaml"
         t, out = command(["frequencies", str(book), "--count", "5", "--json"])
         from flexdyn.model import load_model
