@@ -22,7 +22,7 @@ test-slow: $(STAMP)
 	MPLBACKEND=Agg OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -q -n 2 -m slow
 
 bench: $(STAMP)
-	$(BIN)/python bench/run_all.py
+	OPENBLAS_NUM_THREADS=1 $(BIN)/python bench/run_all.py
 
 clean:
 	rm -rf $(VENV) out build src/*.egg-info .pytest_cache
