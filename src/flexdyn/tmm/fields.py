@@ -40,8 +40,27 @@ def _amax(a):
     return float(np.max(np.abs(a))) if np.size(a) else 0.0
 
 
+class _Damping:
+    """Kelvin-Voigt ``eta`` (every modulus times ``1 + eta s``) and viscous ``c`` per length
+    (mass term ``rho s^2 + c s``), shared by the fields."""
+
+    @property
+    def damped(self) -> bool:
+        return self.eta != 0.0 or self.c != 0.0
+
+    def undamped(self):
+        return replace(self, eta=0.0, c=0.0)
+
+    def _factor(self, lap):
+        return (1.0 + self.eta * lap.s) if self.eta else 1.0
+
+    def _mass(self, lap, rho):
+        mass = rho * lap.s2
+        return mass + self.c * lap.s if self.c else mass
+
+
 @dataclass(frozen=True)
-class BendingField:
+class BendingField(_Damping):
     """Bending: ``w' = psi + V/kGA, psi' = M/EI, V' = m w, M' = rhoI s^2 psi - V`` with
     ``m = rhoA s^2 + c s`` and Kelvin-Voigt ``EI, kGA -> (1 + eta s) EI, kGA``.
 
@@ -63,19 +82,9 @@ class BendingField:
     def timoshenko(self) -> bool:
         return math.isfinite(self.kGA) or self.rhoI > 0
 
-    @property
-    def damped(self) -> bool:
-        return self.eta != 0.0 or self.c != 0.0
-
-    def undamped(self):
-        return replace(self, eta=0.0, c=0.0)
-
     def terms(self, lap):
         """``(EI, kGA, m, rhoI s^2)`` on the batch (complex when damped)."""
-        f = (1.0 + self.eta * lap.s) if self.eta else 1.0
-        mass = self.rhoA * lap.s2
-        if self.c:
-            mass = mass + self.c * lap.s
+        f, mass = self._factor(lap), self._mass(lap, self.rhoA)
         kGA = self.kGA * f if math.isfinite(self.kGA) else math.inf
         return self.EI * f, kGA, mass, self.rhoI * lap.s2
 
@@ -181,7 +190,7 @@ class BendingField:
 
 
 @dataclass(frozen=True)
-class RodField:
+class RodField(_Damping):
     """Extension or torsion: ``u' = N/EA``, ``N' = (rho s^2 + c s) u`` (``EA -> (1 + eta s) EA``).
 
     ``rho`` is the mass per length (extension) or the polar inertia per length (torsion).
@@ -194,19 +203,8 @@ class RodField:
 
     size = 1
 
-    @property
-    def damped(self) -> bool:
-        return self.eta != 0.0 or self.c != 0.0
-
-    def undamped(self):
-        return replace(self, eta=0.0, c=0.0)
-
     def terms(self, lap):
-        f = (1.0 + self.eta * lap.s) if self.eta else 1.0
-        mass = self.rho * lap.s2
-        if self.c:
-            mass = mass + self.c * lap.s
-        return self.EA * f, mass
+        return self.EA * self._factor(lap), self._mass(lap, self.rho)
 
     def stiffness(self, lap, L, *, count=False, bound=False):
         EA, mass = self.terms(lap)
