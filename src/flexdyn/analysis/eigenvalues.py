@@ -148,7 +148,7 @@ def characteristic_function(chain, region):
     prog = chain.program
 
     def F(s):
-        return entire_characteristic(prog, Laplace.from_s(s), s2max=s2max)
+        return prog.entire_characteristic(Laplace.from_s(s), s2max=s2max)
     return F
 
 

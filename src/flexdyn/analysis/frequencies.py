@@ -23,7 +23,6 @@ import numpy as np
 from flexdyn.errors import InputError, ModelError, NumericalError
 from flexdyn.roots.real import bisect_by_count, certify_brackets, illinois, refine_by_count
 from flexdyn.tmm.laplace import Laplace
-from flexdyn.tmm.program import count_below, real_characteristic
 
 __all__ = ["natural_frequencies", "NaturalFrequencies", "PHASE_LIMIT"]
 
@@ -142,17 +141,17 @@ def _counter(prog):
     def fast(w):
         w = np.asarray(w, dtype=float)
         state["n"] += w.size
-        return count_below(prog, w)
+        return prog.count_below(w)
 
     def certified(w, ratio=False, reevaluate=True):
         w = np.asarray(w, dtype=float)
         state["n"] += w.size
-        return count_below(prog, w, certify=True, ratio=ratio, reevaluate=reevaluate)
+        return prog.count_below(w, certify=True, ratio=ratio, reevaluate=reevaluate)
 
     def value(w):
         w = np.asarray(w, dtype=float)
         state["n"] += w.size
-        return real_characteristic(prog, w)
+        return prog.real_characteristic(w)
 
     return fast, certified, value, state
 
@@ -180,22 +179,10 @@ def _low_bound(prog, r, certified):
 
 def _check_range(chain, omega):
     """Refuse frequencies whose member phases double precision cannot certify."""
-    prog = chain.program
-    lap = Laplace.from_omega(np.array([float(omega)]))
-    worst, where = 0.0, None
-    for i, op in enumerate(prog.ops):
-        if op.is_member and hasattr(op, "phase"):
-            with np.errstate(all="ignore"):      # an infinite phase is refused below
-                ph = op.phase(lap)
-            if np.isnan(ph):
-                ph = np.inf
-            if ph > worst:
-                worst, where = ph, i
+    worst, where = chain.max_phase(Laplace.from_omega(np.array([float(omega)])))
     if worst > PHASE_LIMIT:
-        k = int(np.searchsorted(np.asarray(prog.nodes), where, side="right")) - 1
-        el = chain.elements[k]
         raise InputError(f"{omega:.6g} rad/s is beyond what double precision can certify for "
-                         f"this model: the wave phase of elements[{k}] ({el.type_name}) would "
+                         f"this model: the wave phase of {where} would "
                          f"be {worst:.3g} rad (limit {PHASE_LIMIT:.0e})", field="omega_max")
 
 

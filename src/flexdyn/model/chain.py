@@ -217,6 +217,22 @@ class Chain:
                              "elements)", item=what)
         return int(spec)
 
+    def max_phase(self, lap):
+        """``(phase, item)``: the largest member wave phase at ``lap`` and the element."""
+        prog = self.program
+        worst, where = 0.0, None
+        for i, op in enumerate(prog.ops):
+            if op.is_member and hasattr(op, "phase"):
+                with np.errstate(all="ignore"):      # an infinite phase is refused
+                    ph = op.phase(lap)
+                ph = math.inf if np.isnan(ph) else float(ph)
+                if ph > worst:
+                    worst, where = ph, i
+        if where is None:
+            return worst, None
+        k = int(np.searchsorted(np.asarray(prog.nodes), where, side="right")) - 1
+        return worst, f"elements[{k}] ({self.elements[k].type_name})"
+
     # ---------------------------------------------------------- derived chains
     def mirrored(self) -> "Chain":
         """The chain seen from its right end (x -> L - x)."""

@@ -96,6 +96,19 @@ class Program:
         """Zero-frequency modes (rigid-body motions and mechanisms), from kinematics."""
         return rigid_modes_of(self.ops, self.kind, self.left, self.right)
 
+    # the protocol the analyses use (shared with :class:`flexdyn.tmm.graph.GraphProgram`)
+    def count_below(self, omega, **kw):
+        """:func:`count_below` of this program."""
+        return count_below(self, omega, **kw)
+
+    def real_characteristic(self, omega):
+        """:func:`real_characteristic` of this program."""
+        return real_characteristic(self, omega)
+
+    def entire_characteristic(self, lap, **kw):
+        """:func:`entire_characteristic` of this program."""
+        return entire_characteristic(self, lap, **kw)
+
     def frequency_scale(self) -> float:
         """A characteristic angular frequency (rad/s) used to scale searches."""
         L = sum(op.length for op in self.ops)
