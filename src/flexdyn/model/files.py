@@ -129,8 +129,9 @@ def chain_from_dict(data, *, source: str | None = None) -> Chain:
                  name=spec.name, source=source, analyses=analyses, state=spec.state)
 
 
-def load_model(path: str | Path) -> Chain:
-    """Read a model file (YAML) into a validated :class:`Chain`.
+def load_model(path: str | Path):
+    """Read a model file (YAML) into a validated :class:`Chain` (or, for a file with
+    ``nodes`` and ``members``, a :class:`~flexdyn.model.structure.Structure`).
 
     Raises
     ------
@@ -138,4 +139,8 @@ def load_model(path: str | Path) -> Chain:
         One line naming the file, the element and the field.
     """
     data = load_yaml(path)
+    from flexdyn.model.structure_file import is_structure_data, structure_from_dict
+
+    if is_structure_data(data):
+        return structure_from_dict(data, source=str(path))
     return chain_from_dict(data, source=str(path))

@@ -496,10 +496,12 @@ class GraphProgram:
         M = np.zeros((len(rows), n))
         for k, r in enumerate(rows):
             M[k, :r.size] = r
-        L = sum(ln.prog.ops[i].length for ln in self.links for i in range(len(ln.prog.ops)))
+        L = sum(op.length for ln in self.links for op in ln.prog.ops)
         M[:, list(K.translations)] *= (L or 1.0)
         nrm = np.max(np.abs(M), axis=1)
-        M = M[nrm > 0] / nrm[nrm > 0, None]
+        # a loop carries a rigid motion back onto itself: its rows are rounding noise
+        live = nrm > 1e-12 * max(1.0, float(nrm.max(initial=0.0)))
+        M = M[live] / nrm[live, None]
         if M.size == 0:
             return n
         sv = np.linalg.svd(M, compute_uv=False)
