@@ -14,6 +14,7 @@ from datetime import datetime, timezone
 import numpy as np
 
 from flexdyn.conventions import conventions_text
+from flexdyn.errors import ModelError
 from flexdyn.io.output import OutputDir
 from flexdyn.progress import progress
 
@@ -36,7 +37,10 @@ def _fmt(x, digits=10):
 
 def run_model(chain, *, out) -> list:
     """Run the model's analyses and write everything into ``out``; returns the paths."""
+    structure = _is_structure(chain)
     jobs = dict(DEFAULT_DAMPED if chain.damped else DEFAULT_ANALYSES)
+    if structure:
+        jobs = {} if chain.damped else {"frequencies": {"count": 10}, "modes": {"count": 3}}
     if chain.analyses:
         jobs = {k: v for k, v in chain.analyses.items() if v is not None}
 
@@ -57,9 +61,8 @@ def run_model(chain, *, out) -> list:
         (1 if eig_job else 0) + len(imp_jobs) + len(sweep_jobs)
     written = []
     report = [f"# flexdyn report: {chain.name}", "",
-              f"Model file: `{chain.source or '(python)'}`; {chain.n_elements} elements, "
-              f"boundary {chain.left}-{chain.right}, total length "
-              f"{chain.total_length:.6g} m. Generated {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC.",
+              f"Model file: `{chain.source or '(python)'}`; {chain.summary}. Generated "
+              f"{datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC.",
               ""]
     with OutputDir(out) as od, progress(steps, desc="flexdyn run") as bar:
         res = None
@@ -140,8 +143,16 @@ def _frf_section(chain, k, job, res, od, written, report):
         top = res.omega[-1] if res is not None and res.omega.size else 1000.0
         bottom = res.omega[0] if res is not None and res.omega.size else 1.0
         omega = np.geomspace(bottom / 10.0, top * 1.5, 4000)
-    frf = frequency_response(chain, input=job.get("input", "right:V"),
-                             output=job.get("output", "right:w"), omega=omega)
+    if _is_structure(chain):
+        from flexdyn.analysis.structure import node_response
+
+        if "input" not in job or "output" not in job:
+            raise ModelError("a structure's frf job needs input and output (NODE:DOF)",
+                             source=chain.source, item=f"analyses.frf[{k - 1}]")
+        frf = node_response(chain, input=job["input"], output=job["output"], omega=omega)
+    else:
+        frf = frequency_response(chain, input=job.get("input", "right:V"),
+                                 output=job.get("output", "right:w"), omega=omega)
     tag = f"frf{k}"
     written.append(od.write_text(f"{tag}.csv", frf.to_csv()))
     written.append(od.write_json(f"{tag}.json", {**frf.describe(), **frf.to_dict()}))
@@ -233,10 +244,34 @@ def _sweep_section(chain, k, job, od, written, report):
     report += ["", f"![{tag}]({tag}_root_locus.png)", ""]
 
 
+def _is_structure(model):
+    from flexdyn.model.structure import Structure
+
+    return isinstance(model, Structure)
+
+
+def _structure_modes_section(structure, job, od, written, report):
+    from flexdyn.analysis.structure import structure_modes
+    from flexdyn.plotting import tmm as P
+
+    shapes = structure_modes(structure, count=job.get("count", 3))
+    written.append(od.write_json("modes.json", shapes.to_dict()))
+    P.save(shapes.plot(), od.path / "modes.png")
+    written.append(od.target / "modes.png")
+    worst = max(m.residual for m in shapes)
+    report += ["## Mode shapes", "",
+               f"Modes 1..{len(shapes)}, node translations normalized to 1. Shape check: "
+               f"solved again at omega (1 -+ 1e-9) the shapes change by at most {worst:.1e} "
+               "(a resonant shape does not depend on the loads).", "", "![modes](modes.png)",
+               ""]
+
+
 def _modes_section(chain, job, res, od, written, report):
     from flexdyn.analysis.modes import mode_shapes
     from flexdyn.plotting import tmm as P
 
+    if _is_structure(chain):
+        return _structure_modes_section(chain, job, od, written, report)
     shapes = mode_shapes(chain, count=job.get("count", 3), points=job.get("points", 41),
                          frequencies=res)
     written.append(od.write_json("modes.json", shapes.to_dict()))

@@ -180,7 +180,11 @@ def _undamped(chain, region, t0):
             mult += [2 * r] * (2 * r)
             boxes += [(0.0, 0.0, 0.0, 0.0)] * (2 * r)
         if f is not None:
-            for w, lo, hi, m in zip(f.omega, f.lower, f.upper, f.multiplicity):
+            # f repeats each frequency by its multiplicity: one entry per enclosure
+            first = np.ones(f.omega.size, dtype=bool)
+            first[1:] = (f.lower[1:] != f.lower[:-1]) | (f.upper[1:] != f.upper[:-1])
+            for w, lo, hi, m in zip(f.omega[first], f.lower[first], f.upper[first],
+                                    f.multiplicity[first]):
                 for sgn in (-1.0, 1.0):
                     if y0 <= sgn * w <= y1:
                         b = (0.0, 0.0, min(sgn * lo, sgn * hi), max(sgn * lo, sgn * hi))

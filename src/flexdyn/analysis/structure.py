@@ -141,7 +141,8 @@ class StructureModes:
         return {"model": self.model_name, "modes": [m.to_dict() for m in self.modes]}
 
     def plot(self, **kw):
-        from flexdyn.plotting import layout as P
+        """Mode shapes over the undeformed geometry (:mod:`flexdyn.plotting.structure`)."""
+        from flexdyn.plotting import structure as P
 
         return P.structure_modes(self, **kw)
 

@@ -160,7 +160,12 @@ def _frf(args):
     _check_plot(args.plot)
     omega = omega_grid(args.omega, log=args.log)
     chain = _load(args.model)
-    res = frequency_response(chain, input=args.input, output=args.output, omega=omega)
+    if _is_structure(chain):
+        from flexdyn.analysis.structure import node_response
+
+        res = node_response(chain, input=args.input, output=args.output, omega=omega)
+    else:
+        res = frequency_response(chain, input=args.input, output=args.output, omega=omega)
     bad = ~np.isfinite(res.response)
     if bad.any():
         from flexdyn.errors import NumericalError
@@ -188,12 +193,42 @@ def _frf(args):
     return 0
 
 
+def _is_structure(model):
+    from flexdyn.model.structure import Structure
+
+    return isinstance(model, Structure)
+
+
+def _structure_modes(structure, args):
+    from flexdyn.analysis.structure import structure_modes
+
+    res = structure_modes(structure, count=args.mode)
+    m = res[args.mode - 1]
+    if args.plot:
+        from flexdyn.plotting.tmm import save
+
+        save(res.plot(modes=[args.mode]), args.plot)
+    if args.json:
+        print(json.dumps(m.to_dict()))
+        return 0
+    K = structure.kind
+    print(f"# {structure.name}: mode {m.number}, omega = {m.omega:.15g} rad/s "
+          f"({m.omega / 6.283185307179586:.10g} Hz), node displacements (global), max "
+          f"translation 1; shape check {m.residual:.1e}")
+    print(f"{'node':>12} " + " ".join(f"{q:>14}" for q in K.dofs))
+    for name, u in zip(m.node_names, m.nodes):
+        print(f"{name:>12} " + " ".join(f"{v:14.6e}" for v in u))
+    return 0
+
+
 def _modes(args):
     from flexdyn.analysis.modes import mode_shapes
     from flexdyn.conventions import STATE_UNITS
 
     _check_plot(args.plot)
     chain = _load(args.model)
+    if _is_structure(chain):
+        return _structure_modes(chain, args)
     res = mode_shapes(chain, modes=[args.mode], points=args.points, normalize=args.normalize)
     m = res[0]
     if args.plot:

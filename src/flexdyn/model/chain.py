@@ -177,6 +177,12 @@ class Chain:
 
     # --------------------------------------------------------------- geometry
     @property
+    def summary(self) -> str:
+        """One line for reports: elements, boundary conditions, length."""
+        return (f"{self.n_elements} elements, boundary {self.left}-{self.right}, total "
+                f"length {self.total_length:.6g} m")
+
+    @property
     def n_elements(self) -> int:
         return len(self.elements)
 

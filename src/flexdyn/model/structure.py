@@ -377,6 +377,17 @@ class Structure:
         return ph, f"members[{j}].elements[{k}] ({el.type_name})"
 
     @property
+    def summary(self) -> str:
+        """One line for reports: nodes, members, supports."""
+        sup = ", ".join(f"{n} {k}" for n, k in self.supports.items()) or "none (free)"
+        return (f"{len(self.nodes)} nodes, {len(self.members)} members ({self.n_elements} "
+                f"elements, {self.total_length:.6g} m), state {self.state}, supports: {sup}")
+
+    @property
+    def n_elements(self) -> int:
+        return sum(len(m.elements) for m in self.members)
+
+    @property
     def total_length(self) -> float:
         return float(sum(el.length for m in self.members for el in m.elements))
 
