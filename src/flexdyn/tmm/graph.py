@@ -82,11 +82,39 @@ class _Step:
     end: int
     new: bool           # the end node appears here
     finished: tuple     # nodes all of whose links have been swept after this step
+    fresh: bool = False  # the start node appears here (a new front)
+
+
+def _fresh(st):
+    """``d`` new coordinates (no stiffness yet) for a node opening a new front."""
+    d, nq = st.d, st.nq
+    n = st.K.shape[0]
+    K = np.zeros((n, nq + d, nq + d), dtype=st.K.dtype)
+    K[:, :nq, :nq] = st.K
+    if st.err is not None:
+        emb = np.eye(nq + d)[:, :nq]
+        st.err.step(emb, emb.T, np.zeros((n, nq + d, nq + d)))
+    st.K = K
+    if st.r is not None:
+        r = np.zeros((n, nq + d, st.r.shape[2]), dtype=st.r.dtype)
+        r[:, :nq] = st.r
+        st.r = r
+    G = np.zeros((d, nq + d))
+    G[:, nq:] = np.eye(d)
+    st.G = G
+    if st.ops is not None:
+        st.ops.append(("X", nq))
 
 
 def _pad(G, nq):
+    """``G`` over ``nq`` coordinates (zero columns added, or dropped: a link's new
+    coordinates substituted away after a map was padded over them)."""
     if G.shape[1] == nq:
         return G
+    if G.shape[1] > nq:
+        if np.any(G[:, nq:]):
+            raise AssertionError("a node map refers to eliminated coordinates")
+        return G[:, :nq]
     out = np.zeros((G.shape[0], nq))
     out[:, :G.shape[1]] = G
     return out
@@ -138,42 +166,118 @@ class GraphProgram:
 
     @cached_property
     def plan(self) -> tuple:
-        """The order of the sweep: links from nodes already present."""
+        """The order of the sweep: every link from its node farther from the root toward
+        the nearer one (leaves first, several fronts at once), so that every front moves
+        toward the root as a chain's two sweeps move toward their meeting node."""
+        return self._plan(range(len(self.links)))
+
+    @cached_property
+    def core_plan(self) -> tuple:
+        """:attr:`plan` of the links not in a :attr:`branches` chain."""
+        used = {j for links, _ in self.branches for j, _ in links}
+        return self._plan([j for j in range(len(self.links)) if j not in used])
+
+    @cached_property
+    def branches(self) -> tuple:
+        """Chains hanging from the rest: from a node with one member through nodes with
+        two (never through the root) to the first other node, as ``((link, reverse),
+        ...), (node, ...)``. They are swept as chains are (their own state, the Riccati
+        form of short members, nothing kept) and enter the rest as the condensed
+        stiffness at their last node."""
         n = self.n_nodes
-        present = {self.root}
-        done = [False] * len(self.links)
-        incident = [0] * n
-        for ln in self.links:
-            incident[ln.a] += 1
-            incident[ln.b] += 1
-        swept = [0] * n
-        steps = []
-        fin = {i for i in present if incident[i] == 0}
-        last = self.root if self.meet else None
-        while not all(done):
-            for j, ln in enumerate(self.links):
-                if done[j] or not (ln.a in present or ln.b in present):
-                    continue
-                rev = ln.a not in present
-                s, e = (ln.b, ln.a) if rev else (ln.a, ln.b)
-                new = e not in present
-                present.add(e)
-                done[j] = True
-                swept[ln.a] += 1
-                swept[ln.b] += 1
-                now = tuple(i for i in (s, e) if swept[i] == incident[i] and i not in fin
-                            and i != last)
-                fin.update(now)
-                steps.append(_Step(j, rev, s, e, new, now))
-                break
-            else:
-                missing = next(self.labels[i] for i in range(n) if i not in present)
-                raise ModelError(f"node {missing!r} is not connected to node "
-                                 f"{self.labels[self.root]!r} by members", item="nodes")
-        if len(present) < n:
-            missing = next(self.labels[i] for i in range(n) if i not in present)
+        inc = [[] for _ in range(n)]
+        for j, ln in enumerate(self.links):
+            inc[ln.a].append(j)
+            inc[ln.b].append(j)
+        out = []
+        for leaf in range(n):
+            if len(inc[leaf]) != 1 or leaf == self.root:
+                continue
+            links, nodes = [], [leaf]
+            cur, prev = leaf, None
+            while True:
+                j = next(k for k in inc[cur] if k != prev)
+                ln = self.links[j]
+                nxt = ln.b if ln.a == cur else ln.a
+                links.append((j, ln.a != cur))
+                nodes.append(nxt)
+                if nxt == self.root or len(inc[nxt]) != 2:
+                    break
+                cur, prev = nxt, j
+            if nodes[-1] == leaf or (len(inc[nodes[-1]]) == 1 and nodes[-1] != self.root):
+                continue            # a path between two leaves: the root is elsewhere
+            if self._condensable(links, nodes):
+                out.append((tuple(links), tuple(nodes)))
+        return tuple(out)
+
+    def _condensable(self, links, nodes):
+        """The chain ends with the full displacement of its last node (no support inside
+        it takes a displacement away)."""
+        lap = Laplace.from_omega(np.array([1.0]))
+        with np.errstate(all="ignore"):
+            st = self._sweep_branch(links, nodes, lap, count=False, bound=False, s2max=None,
+                                    level=0, poles=None)
+        return st.G.shape == (self.kind.d, self.kind.d) and \
+            abs(np.linalg.det(st.G)) > 1e-12
+
+    def _sweep_branch(self, links, nodes, lap, *, count, bound, s2max, level, poles):
+        st = SweepState(lap, None, count=count, kind=self.kind, bound=bound, poles=poles)
+        for c in self.supports[nodes[0]]:
+            st.constrain(c)
+        for op in self.points[nodes[0]]:
+            op.apply(st, lap)
+        for k, (j, rev) in enumerate(links):
+            R0, ops, R1 = self._link_ops(j, rev, s2max, level)
+            st.map(R0)
+            for op in ops:
+                op.apply(st, lap)
+            st.map(R1)
+            if k < len(links) - 1:
+                for c in self.supports[nodes[k + 1]]:
+                    st.constrain(c)
+                for op in self.points[nodes[k + 1]]:
+                    op.apply(st, lap)
+        return st
+
+    def _plan(self, subset) -> tuple:
+        n = self.n_nodes
+        adj = [[] for _ in range(n)]
+        for j, ln in enumerate(self.links):
+            adj[ln.a].append(ln.b)
+            adj[ln.b].append(ln.a)
+        dist = [None] * n
+        dist[self.root] = 0
+        queue = [self.root]
+        for i in queue:
+            for k in adj[i]:
+                if dist[k] is None:
+                    dist[k] = dist[i] + 1
+                    queue.append(k)
+        if any(x is None for x in dist):
+            missing = next(self.labels[i] for i in range(n) if dist[i] is None)
             raise ModelError(f"node {missing!r} is not connected to node "
                              f"{self.labels[self.root]!r} by members", item="nodes")
+        order = sorted(subset, key=lambda j: (
+            -max(dist[self.links[j].a], dist[self.links[j].b]), j))
+        incident = [0] * n
+        for j in subset:
+            incident[self.links[j].a] += 1
+            incident[self.links[j].b] += 1
+        swept = [0] * n
+        present = set()
+        last = self.root if self.meet else None
+        steps = []
+        for j in order:
+            ln = self.links[j]
+            rev = dist[ln.b] > dist[ln.a]
+            s, e = (ln.b, ln.a) if rev else (ln.a, ln.b)
+            fresh = s not in present
+            new = e not in present
+            present.update((s, e))
+            swept[s] += 1
+            swept[e] += 1
+            now = tuple(i for i in (s, e) if swept[i] == incident[i] and i != last)
+            steps.append(_Step(j, rev, s, e, new, now, fresh))
         return tuple(steps)
 
     def meeting(self, level=0) -> "GraphProgram":
@@ -201,10 +305,7 @@ class GraphProgram:
                                    labels=self.labels, root=best, meet=True)
                 cache[key] = out
                 return out
-            key = 0
-            if key in cache:
-                cache[1] = cache[0]
-                return cache[0]
+            # no branch point: the other meeting fraction, as a chain does
         best, where = -1.0, None
         for j, ln in enumerate(self.links):
             for i, op in enumerate(ln.prog.ops):
@@ -228,7 +329,6 @@ class GraphProgram:
                            points=self.points + ((),), supports=self.supports + (np.zeros((0, K.d)),),
                            labels=self.labels + ("(meeting point)",), root=n, meet=True)
         cache[key] = out
-        cache.setdefault(min(level, 1), out)
         return out
 
     def _link_ops(self, j, reverse, s2max, level):
@@ -253,38 +353,60 @@ class GraphProgram:
         Returns the final state (every coordinate eliminated).
         """
         K = self.kind
-        st = SweepState(lap, None, count=count, kind=K, bound=bound, nrhs=nrhs,
+        st = SweepState(lap, "clamped", count=count, kind=K, bound=bound, nrhs=nrhs,
                         record=record, poles=poles)
         maps = {}
         blocks = {}
         unfinished = set(range(self.n_nodes))
-        self._open(st, self.root, lap, maps, blocks, loads, start=0)
-        for step in self.plan:
+        plan = self.plan
+        attached = {}
+        if not record:
+            plan = self.core_plan
+            for links, nodes in self.branches:
+                b = self._sweep_branch(links, nodes, lap, count=count, bound=bound,
+                                       s2max=s2max, level=level, poles=poles)
+                b.try_full()
+                attached.setdefault(nodes[-1], []).append(b)
+            if not plan:
+                _fresh(st)
+                st.nk = 0
+                self._open(st, self.root, lap, maps, blocks, loads, attached, start=0)
+        for step in plan:
+            if step.fresh:
+                nq0 = st.nq
+                _fresh(st)
+                st.nk = nq0
+                self._open(st, step.start, lap, maps, blocks, loads, attached, start=nq0)
             R0, ops, R1 = self._link_ops(step.link, step.reverse, s2max, level)
             nq0 = st.nq
             st.G = _pad(maps[step.start], nq0)
             st.nk = nq0
             st.map(R0)
-            prog = self.links[step.link].prog
             nops = len(ops)
             for k, op in enumerate(ops):
                 op.apply(st, lap)
                 if record and s2max is None:
                     st.mark(("link", step.link, nops - 1 - k if step.reverse else k + 1))
             st.map(R1)
-            if step.new:
-                self._open(st, step.end, lap, maps, blocks, loads, start=nq0)
-            else:
-                self._close(st, step, maps, nq0)
             unfinished.difference_update(step.finished)
+            if step.new:
+                self._open(st, step.end, lap, maps, blocks, loads, attached, start=nq0)
+            else:
+                # a front that ends here is eliminated before it is tied to the node, so
+                # its last pivot is not added to the node's block first (at a free end
+                # the condensed stiffness is far below the member's own)
+                nnew = st.nq - nq0
+                end = self._eliminate_ready(st, maps, blocks, unfinished, extra=st.G.copy(),
+                                            trailing=nnew)
+                st.G = end
+                self._close(st, step, maps, st.nq - nnew)
             self._eliminate_ready(st, maps, blocks, unfinished)
-            del prog
         if st.nq:
             st.nk = 0
             st._eliminate_trailing(0)
         return st
 
-    def _open(self, st, node, lap, maps, blocks, loads, *, start):
+    def _open(self, st, node, lap, maps, blocks, loads, attached, *, start):
         """A node appears: its supports, point operations and loads; its coordinates
         are kept from now on."""
         for c in self.supports[node]:
@@ -296,6 +418,14 @@ class GraphProgram:
                                  "a flexible element before it)", item="supports") from None
         for op in self.points[node]:
             op.apply(st, lap)
+        for b in attached.pop(node, ()):
+            st.add_point(b.K, b.E if st.bounded else None)
+            st.add_count(b.count, b.certain)
+            st.ratio = np.maximum(st.ratio, b.ratio)
+            st.logdet = st.logdet + b.logdet
+            st.phase = st.phase * b.phase
+            st.pole_logdet = st.pole_logdet + b.pole_logdet
+            st.pole_phase = st.pole_phase * b.pole_phase
         if loads and node in loads:
             st.add_load(loads[node])
         st.mark(("node", node))
@@ -308,6 +438,19 @@ class GraphProgram:
         """A link ends at a node already present: tie its end to the node."""
         nq = st.nq
         Gb = _pad(maps[step.end], nq)
+        Gn = st.G[:, nq0:]
+        if Gn.shape[0] == Gn.shape[1] and abs(np.linalg.det(Gn)) > 0.5:
+            # the link's end coordinates are the end displacements (G_n = I after a
+            # member, or a turn): substitute them at once, q_n = G_n^-1 (G_b - G_k) q_k,
+            # a congruence with exact entries when G_n is a signed permutation
+            T = np.zeros((nq, nq0))
+            T[:nq0] = np.eye(nq0)
+            T[nq0:] = np.linalg.solve(Gn, Gb[:, :nq0] - st.G[:, :nq0])
+            T[np.abs(T) < 1e-15] = 0.0
+            st._congruence(T)
+            st.G = Gb[:, :nq0]
+            st.nk = st.nq
+            return
         rows = st.G - Gb
         st.nk = nq0
         st.G = Gb
@@ -327,18 +470,22 @@ class GraphProgram:
         st._reduce()
         st.nk = st.nq
 
-    def _eliminate_ready(self, st, maps, blocks, unfinished):
-        """Eliminate the coordinates of finished nodes no unfinished node refers to."""
+    def _eliminate_ready(self, st, maps, blocks, unfinished, *, extra=None, trailing=0):
+        """Eliminate the coordinates of finished nodes no unfinished node refers to
+        (nor ``extra``, the map of a link's end not yet tied; its ``trailing`` new
+        coordinates stay last and are not kept)."""
         while True:
             nq = st.nq
             live = [_pad(maps[i], nq) for i in unfinished if i in maps]
+            if extra is not None:
+                live.append(extra)
             used = np.zeros(nq, dtype=bool)
             for G in live:
                 used |= np.any(G != 0.0, axis=0)
             ready = [i for i, cols in blocks.items() if i not in unfinished and cols
                      and not used[cols].any()]
             if not ready:
-                return
+                return extra
             node = ready[0]
             cols = blocks.pop(node)
             rest = [c for c in range(nq) if c not in cols]
@@ -346,6 +493,8 @@ class GraphProgram:
             T = np.eye(nq)[:, order]
             st.G = np.zeros((st.d, nq))
             st._congruence(T)
+            if extra is not None:
+                extra = extra @ T
             newpos = {old: new for new, old in enumerate(order)}
             for i in list(maps):
                 maps[i] = _pad(maps[i], nq) @ T
@@ -357,6 +506,9 @@ class GraphProgram:
             st.nk = keep
             for i in list(maps):
                 maps[i] = maps[i][:, :keep]
+            if extra is not None:
+                extra = extra[:, :keep]
+                st.nk = keep - trailing
             if node in maps and node not in unfinished:
                 del maps[node]
 
@@ -454,27 +606,37 @@ class GraphProgram:
         K = self.kind
         d = K.d
         rows = []
-        npar = [d]
+        npar = [0]
 
         def fix(R):
             for r in np.atleast_2d(np.asarray(R, dtype=float)):
                 rows.append(r)
 
+        trans = []
+
         def new_parameter(X, dof):
-            Xn = np.zeros((X.shape[0], X.shape[1] + 1))
-            Xn[:, :-1] = X
+            Xn = np.zeros((X.shape[0], npar[0] + 1))
+            Xn[:, :X.shape[1]] = X
             if dof is not None:
                 Xn[dof] = 0.0
                 Xn[dof, -1] = 1.0
-            npar[0] = max(npar[0], Xn.shape[1])
+            npar[0] += 1
             return Xn
 
-        X = {self.root: np.eye(d)}
-        for c in self.supports[self.root]:
-            fix(c @ X[self.root])
-        for op in self.points[self.root]:
-            X[self.root] = op.kinematics(K, X[self.root], new_parameter, fix)
+        X = {}
+        npar[0] = 0
         for step in self.plan:
+            if step.fresh:
+                Y = np.zeros((d, npar[0]))
+                for dof in range(d):
+                    if dof in K.translations:
+                        trans.append(npar[0])
+                    Y = new_parameter(Y, dof)
+                for c in self.supports[step.start]:
+                    fix(c @ Y)
+                for op in self.points[step.start]:
+                    Y = op.kinematics(K, Y, new_parameter, fix)
+                X[step.start] = Y
             R0, ops, R1 = self._link_ops(step.link, step.reverse, None, 0)
             Y = R0 @ X[step.start]
             for op in ops:
@@ -497,7 +659,7 @@ class GraphProgram:
         for k, r in enumerate(rows):
             M[k, :r.size] = r
         L = sum(op.length for ln in self.links for op in ln.prog.ops)
-        M[:, list(K.translations)] *= (L or 1.0)
+        M[:, trans] *= (L or 1.0)
         nrm = np.max(np.abs(M), axis=1)
         # a loop carries a rigid motion back onto itself: its rows are rounding noise
         live = nrm > 1e-12 * max(1.0, float(nrm.max(initial=0.0)))
