@@ -219,3 +219,26 @@ def test_cli_bad_structure_exit_2_one_line(tmp_path):
     assert r.returncode == 2
     assert r.stderr.strip().count("\n") == 0 and "unknown node 'q'" in r.stderr
     assert "Traceback" not in r.stderr
+
+
+def test_anisotropic_point_mass_in_a_spatial_chain():
+    """The same shaft as a chain with a ``mass`` element of three principal inertias:
+    the torsion closed form above, and the model-file form of the element."""
+    from flexdyn.model import chain_from_dict
+
+    L, GJ, rp, Jx = 1.0, 4.0, 0.02, 0.05
+    spec = {"name": "shaft", "state": "spatial", "boundary": {"left": "clamped", "right": "free"},
+            "elements": [{"type": "beam", "length": L, "EI": 50.0, "EI_z": 60.0, "EA": 1e4,
+                          "GJ": GJ, "mass_per_length": 0.1, "polar_inertia_per_length": rp},
+                         {"type": "mass", "mass": 0.0, "inertia": [Jx, 0.2, 0.3],
+                          "inertia_axes": [[1, 0, 0], [0, 0.6, 0.8], [0, -0.8, 0.6]]}]}
+    ch = chain_from_dict(spec)
+    a = math.sqrt(rp / GJ)
+    mp.mp.dps = 30
+    w1 = float(mp.findroot(lambda w: GJ * a * mp.cos(a * w * L) - Jx * w * mp.sin(a * w * L),
+                           (0.1 / (a * L), 1.5 / (a * L)), solver="anderson"))
+    f = natural_frequencies(ch, omega_max=w1 * 1.5)
+    assert np.min(np.abs(f.omega / w1 - 1)) < 1e-13
+    with pytest.raises(ModelError, match="three orthonormal rows"):
+        chain_from_dict({**spec, "elements": [spec["elements"][0], {
+            **spec["elements"][1], "inertia_axes": [[1, 0, 0], [0, 1, 0], [0, 1, 0]]}]})

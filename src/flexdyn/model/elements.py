@@ -387,32 +387,71 @@ class TimoshenkoBeam(Member):
 @dataclass(frozen=True, kw_only=True)
 class PointMass(Element):
     """Point mass ``mass`` (kg) and rotary inertia ``inertia`` (kg m^2) at a station
-    (the mass on every translation, the inertia about every rotation axis)."""
+    (the mass on every translation, the inertia about every rotation axis).
+
+    In a spatial chain ``inertia`` may be three principal values ``(J1, J2, J3)`` about
+    ``inertia_axes`` (three orthonormal rows in the local axes of the station; default
+    the local x, y, z): the inertia tensor ``A^T diag(J) A`` (a disk with polar inertia
+    different from its diametral one)."""
 
     type_name: ClassVar[str] = "mass"
     mass: float
-    inertia: float = 0.0
+    inertia: float | tuple = 0.0
+    inertia_axes: tuple | None = None
 
     def __post_init__(self):
         _check(self.mass, "mass", nonneg=True)
-        _check(self.inertia, "inertia", nonneg=True)
-        if self.mass == 0 and self.inertia == 0:
+        if self.anisotropic:
+            if len(self.inertia) != 3:
+                raise ModelError("must be one number or three principal inertias",
+                                 field="inertia")
+            for v in self.inertia:
+                _check(v, "inertia", nonneg=True)
+            A = self.axes()
+            if A.shape != (3, 3) or not np.allclose(A @ A.T, np.eye(3), atol=1e-9):
+                raise ModelError("must be three orthonormal rows", field="inertia_axes")
+        else:
+            _check(self.inertia, "inertia", nonneg=True)
+            if self.inertia_axes is not None:
+                raise ModelError("needs three principal inertias", field="inertia_axes")
+        if self.mass == 0 and not np.any(np.asarray(self.inertia, dtype=float)):
             raise ModelError("mass and inertia are both zero", field="mass")
 
     @property
+    def anisotropic(self) -> bool:
+        return np.ndim(self.inertia) > 0
+
+    def axes(self) -> np.ndarray:
+        return np.eye(3) if self.inertia_axes is None else np.asarray(self.inertia_axes,
+                                                                       dtype=float)
+
+    @property
+    def required_state(self):
+        return "spatial" if self.anisotropic else None
+
+    @property
     def rotation_role(self):
-        return "neutral" if self.inertia == 0 else None
+        return "neutral" if not np.any(np.asarray(self.inertia, dtype=float)) else None
 
     def ops(self, kind):
         K = kind_of(kind)
-        return (O.Point(P2=_diag(K, self.mass, self.inertia)),)
+        if not self.anisotropic:
+            return (O.Point(P2=_diag(K, self.mass, self.inertia)),)
+        P = _diag(K, self.mass, 0.0)
+        A = self.axes()
+        r = list(K.rotations)
+        P[np.ix_(r, r)] = A.T @ np.diag(np.asarray(self.inertia, dtype=float)) @ A
+        return (O.Point(P2=P),)
 
     def shape_kinematics(self, shape, idx, prev, *, weights):
         j = idx[-1]
         return (shape.w[j], shape.psi[j])
 
     def shape_energies(self, kin, omega):
-        """``T* = 1/2 (m w^2 + J psi^2)``."""
+        """``T* = 1/2 (m w^2 + J psi^2)`` (planar shapes: one rotary inertia)."""
+        if self.anisotropic:
+            raise ModelError("a planar shape's energies need one rotary inertia",
+                             field="inertia")
         w, psi = kin
         return 0.0, 0.5 * (self.mass * w**2 + self.inertia * psi**2)
 

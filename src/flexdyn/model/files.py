@@ -70,7 +70,11 @@ def element_from_spec(spec) -> E.Element:
                                 rotary_inertia_per_length=spec.rotary_inertia_per_length or 0.0,
                                 **damping, **extra)
     if t == "mass":
-        return E.PointMass(mass=spec.mass, inertia=spec.inertia)
+        return E.PointMass(mass=spec.mass,
+                           inertia=tuple(spec.inertia) if isinstance(spec.inertia, list)
+                           else spec.inertia,
+                           inertia_axes=tuple(tuple(r) for r in spec.inertia_axes)
+                           if spec.inertia_axes else None)
     if t == "rigid_body":
         return E.RigidBody(mass=spec.mass, inertia_cg=spec.inertia_cg, length=spec.length,
                            cg=spec.cg)

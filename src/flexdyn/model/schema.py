@@ -98,7 +98,9 @@ class TimoshenkoSpec(_BeamBase):
 class MassSpec(_Strict):
     type: Literal["mass"]
     mass: NonNeg
-    inertia: NonNeg = 0.0
+    inertia: NonNeg | Annotated[list[NonNeg], Field(min_length=3, max_length=3)] = 0.0
+    inertia_axes: Annotated[list[Annotated[list[Real], Field(min_length=3, max_length=3)]],
+                            Field(min_length=3, max_length=3)] | None = None
 
 
 class RigidBodySpec(_Strict):
