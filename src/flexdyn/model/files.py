@@ -21,7 +21,7 @@ from flexdyn.model.parallel import Parallel
 from flexdyn.model.schema import ModelFile, validation_error_to_model_error
 from flexdyn.model.sections import Circle, Material, Rectangle, Tube, section_properties
 
-__all__ = ["load_model", "chain_from_dict", "element_from_spec"]
+__all__ = ["load_model", "chain_from_dict", "element_from_spec", "file_kind"]
 
 
 def _section(spec):
@@ -127,6 +127,15 @@ def chain_from_dict(data, *, source: str | None = None) -> Chain:
     analyses = spec.analyses.model_dump(exclude_none=True) if spec.analyses else None
     return Chain(elements=elements, left=spec.boundary.left, right=spec.boundary.right,
                  name=spec.name, source=source, analyses=analyses, state=spec.state)
+
+
+def file_kind(data) -> str | None:
+    """What a parsed YAML file describes: ``"chain"`` for a chain model (a mapping with
+    ``elements:``), ``None`` for any other file (slew problems, design studies, lumped
+    systems, arm studies refer to a model but are not one)."""
+    if isinstance(data, dict) and "elements" in data:
+        return "chain"
+    return None
 
 
 def load_model(path: str | Path) -> Chain:
