@@ -176,7 +176,7 @@ def _planar(layout, ax):
         ang = math.degrees(math.atan2(d[1], d[0]))
         if ang > 90 or ang < -90:
             ang += 180
-        lift = 8.0 if j % 2 == 0 else 18.0       # neighbours' labels at two heights
+        lift = 8.0 if j % 2 == 0 else -9.0       # neighbours' labels on either side
         text = m.label
         if len(text) * 3.6 * pt > m.length:     # too long for the member: its first word
             text = text.split(" ")[0]
@@ -193,6 +193,7 @@ def _planar(layout, ax):
             ax.annotate(name, p + 1.12 * e, fontsize=7, color=_AXIS_COLORS[name],
                         ha="center", va="center", zorder=5)
     size = _mass_sizes(layout)
+    arcs = _turns(layout, ax, span)
     for g, (pos, names, nodes) in enumerate(_groups(layout)):
         p = _xz(pos)
         ax.plot(*p, "o", color="k", ms=3, zorder=7)
@@ -207,7 +208,7 @@ def _planar(layout, ax):
             elif n.kind in _POINT_MARKERS:
                 mk, fc = _POINT_MARKERS[n.kind]
                 ax.plot(*p, mk, mfc=fc, mec="k", ms=8, zorder=6)
-            if n.label and n.kind:
+            if n.label and n.kind and n.name not in arcs:
                 labels.append(n.label)
         if labels:
             drop = -8.0 if g % 2 == 0 else -24.0     # neighbours' labels at two depths
@@ -238,6 +239,56 @@ def _planar(layout, ax):
     if kinds_seen:
         ax.legend(list(kinds_seen.values()), [k.replace("_", " ") for k in kinds_seen],
                   fontsize=7, loc="best", framealpha=0.8)
+
+
+def _turns(layout, ax, span):
+    """At every node whose kind is ``angle``: an arc from the direction of the member that
+    ends there to the direction of the member that starts there (the turn as drawn)."""
+    from matplotlib.patches import FancyArrowPatch
+
+    tol = 1e-9 * span
+    done, drawn = [], set()
+    for n in layout.nodes:
+        if n.kind != "angle" or any(np.max(np.abs(q - n.position)) <= tol for q in done):
+            continue
+        done.append(n.position)
+        into = [m for m in layout.members if np.max(np.abs(m.points[-1] - n.position)) <= tol]
+        out = [m for m in layout.members if np.max(np.abs(m.points[0] - n.position)) <= tol]
+        if not into or not out:
+            continue
+        a = _xz(into[0].points[-1] - into[0].points[-2])
+        b = _xz(out[0].points[1] - out[0].points[0])
+        t0, t1 = math.atan2(a[1], a[0]), math.atan2(b[1], b[0])
+        turn = (t1 - t0 + math.pi) % (2 * math.pi) - math.pi
+        if abs(turn) < 1e-9:
+            continue
+        r = 0.16 * span
+        p = _xz(n.position)
+        th = np.linspace(t0, t0 + turn, 40)
+        ax.plot(p[0] + r * np.cos(t0) * np.linspace(0.3, 1.15, 2),
+                p[1] + r * np.sin(t0) * np.linspace(0.3, 1.15, 2), color="0.5", lw=0.8, ls=":")
+        arc = np.column_stack([p[0] + r * np.cos(th), p[1] + r * np.sin(th)])
+        ax.add_patch(FancyArrowPatch(path=_path(arc), arrowstyle="-|>", mutation_scale=10,
+                                     color="tab:purple", lw=1.2, zorder=5))
+        tm = t0 + turn / 2
+        sense = "clockwise" if turn < 0 else "counterclockwise"
+        same = [m.label for m in layout.nodes if m.kind == "angle" and
+                np.max(np.abs(m.position - n.position)) <= tol]
+        drawn.update(m.name for m in layout.nodes if m.kind == "angle" and
+                     np.max(np.abs(m.position - n.position)) <= tol)
+        q = (p[0] + 1.15 * r * math.cos(tm), p[1] + 1.15 * r * math.sin(tm))
+        ax.annotate("; ".join(same) + f":\ndrawn {math.degrees(turn):+.4g}\N{DEGREE SIGN} "
+                    f"({sense})", q, xytext=(4 if math.cos(tm) >= 0 else -4, 0),
+                    textcoords="offset points", fontsize=7, color="tab:purple",
+                    ha="left" if math.cos(tm) >= 0 else "right", va="center", zorder=8,
+                    bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="none", alpha=0.85))
+    return drawn
+
+
+def _path(xy):
+    from matplotlib.path import Path
+
+    return Path(xy)
 
 
 # --------------------------------------------------------------------- spatial
