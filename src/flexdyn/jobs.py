@@ -2,7 +2,8 @@
 figures (PNG), data (CSV/JSON) and a Markdown report. Nothing is written unless the
 whole job succeeds (:class:`flexdyn.io.output.OutputDir`).
 
-Defaults when the model has no ``analyses:`` section: the first 10 natural
+Every report starts with the undeformed geometry (``geometry.png``, as ``flexdyn show``
+draws it). Defaults when the model has no ``analyses:`` section: the first 10 natural
 frequencies, the tip frequency response (force and deflection at the right end)
 and the first 3 mode shapes.
 """
@@ -62,6 +63,7 @@ def run_model(chain, *, out) -> list:
               f"{chain.total_length:.6g} m. Generated {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC.",
               ""]
     with OutputDir(out) as od, progress(steps, desc="flexdyn run") as bar:
+        _geometry_section(chain, od, written, report)
         res = None
         if freq_job:
             res = _frequencies_section(chain, freq_job, od, written, report)
@@ -85,6 +87,26 @@ def run_model(chain, *, out) -> list:
         written.append(od.write_text("report.md", "\n".join(report)))
         bar.update(1)
     return written
+
+
+def _geometry_section(chain, od, written, report):
+    """The undeformed geometry (``flexdyn show``): a figure and the members' table."""
+    from flexdyn.model.layout import chain_layout
+    from flexdyn.plotting import tmm as P
+
+    lay = chain_layout(chain)
+    P.save(lay.plot(), od.path / "geometry.png")
+    written.append(od.target / "geometry.png")
+    report += ["## Geometry", "",
+               f"Undeformed, {len(lay.members)} members (`flexdyn show {chain.source or 'MODEL'}`"
+               " prints the nodes' coordinates). x to the right, z up; a positive `angle` "
+               "about y turns the following elements toward -z (clockwise); directions are "
+               "measured from +x toward +z.", "",
+               "| member | start | end | length [m] | direction [deg] |", "|:---|---:|---:|---:|---:|"]
+    for m in lay.members:
+        ang = "-" if np.isnan(m.direction_deg) else f"{m.direction_deg:.6g}"
+        report.append(f"| {m.label} | {m.start} | {m.end} | {m.length:.6g} | {ang} |")
+    report += ["", "![geometry](geometry.png)", ""]
 
 
 def _frequencies_section(chain, job, od, written, report):

@@ -595,6 +595,12 @@ class Angle(Element):
     ``axis`` (right-handed): in a planar frame about y (in the plane of vibration); in a
     spatial chain about x, y or z (y: in the x-z plane, z: out of it). Displacements and
     forces are re-expressed in the new frame, ``u_new = R u_old``.
+
+    Sense: about y the new x axis is ``(cos a, 0, -sin a)`` in the old frame, so in a
+    drawing with x to the right and z up (``flexdyn show``) a positive angle turns the
+    following elements clockwise, toward -z -- the opposite sense of a structure
+    member's absolute ``direction_deg`` (from +x toward +z). See README.md, "Geometry
+    and the sense of turns".
     """
 
     type_name: ClassVar[str] = "angle"
