@@ -38,7 +38,8 @@ SUPPORT_KINDS = ("clamped", "pinned", "sliding", "roller_x", "roller_z", "spring
 def _frozen_array(value, shape, what):
     arr = np.array(value, dtype=float)
     if arr.ndim != len(shape) or any(s is not None and n != s for n, s in zip(arr.shape, shape)):
-        want = "(" + ", ".join("k" if s is None else str(s) for s in shape) + ")"
+        want = "(" + ", ".join("k" if s is None else str(s) for s in shape) + \
+            ("," if len(shape) == 1 else "") + ")"
         raise ModelError(f"must have shape {want} (got {arr.shape})", item=what)
     if not np.all(np.isfinite(arr)):
         raise ModelError("must be finite", item=what)
