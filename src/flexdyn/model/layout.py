@@ -246,7 +246,8 @@ class Layout:
                 "supports": [s.to_dict() for s in self.supports]}
 
     def table(self) -> str:
-        """Plain-text table: nodes with coordinates, members with ends, length, direction."""
+        """Plain-text table: nodes with coordinates (supports in brackets, then what sits
+        there), members with their ends, length and direction."""
         def count(k, what):
             return f"{k} {what}" + ("" if k == 1 else "s")
 
@@ -259,7 +260,7 @@ class Layout:
         w = max([4] + [len(n.name) for n in self.nodes])
         lines.append(f"{'node':<{w}} {'x [m]':>11} {'y [m]':>11} {'z [m]':>11}  what")
         for n in self.nodes:
-            what = ", ".join(p for p in (" ".join(sup.get(n.name, [])), n.label) if p)
+            what = " ".join([f"[{k}]" for k in sup.get(n.name, [])] + [n.label])
             x, y, z = (0.0 if abs(v) < 1e-15 else v for v in n.position)
             lines.append(f"{n.name:<{w}} {x:11.6g} {y:11.6g} {z:11.6g}  {what}".rstrip())
         if self.members:
