@@ -197,7 +197,7 @@ def test_a_folder_flexdyn_made_is_replaced_as_a_whole(work):
     r = run("run", "cant_other.yaml", "--out", "o1", cwd=work)
     assert r.returncode == 0, r.stderr
     second = {p.name for p in (work / "o1").iterdir()}
-    assert second == {MARKER, "frequencies.json", "frequencies.csv", "report.md"}
+    assert second == {MARKER, "geometry.png", "frequencies.json", "frequencies.csv", "report.md"}
     assert not [p for p in work.iterdir() if p.name.startswith(".o1.")]
 
 
