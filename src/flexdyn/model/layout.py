@@ -362,7 +362,9 @@ def chain_layout(chain) -> Layout:
 
     Nodes are the stations (``"0"`` the left end, ``"k"`` just after element ``k``,
     the right end ``"right"``); members are the elements with a length (beams,
-    Timoshenko beams, rigid bodies; a parallel element as one polyline per branch);
+    Timoshenko beams, rigid bodies; a parallel element as one polyline per branch, kind
+    ``parallel_branch``, drawn straight and offset along the local z axis only to separate
+    the branches, its point elements named in the branch's label);
     point elements (masses, springs, hinges, pins, joints, supports, angles) are named
     by their station's ``kind`` and ``label``; the boundary conditions, intermediate
     supports (``pinned``) and ground springs (``spring``) are supports.

@@ -179,7 +179,10 @@ def _planar(layout, ax):
         lift = 8.0 if j % 2 == 0 else -9.0       # neighbours' labels on either side
         text = m.label
         if len(text) * 3.6 * pt > m.length:     # too long for the member: its first word
-            text = text.split(" ")[0]
+            if m.kind == "parallel_branch" and "branch" in text:
+                text = "branch" + text.rsplit("branch", 1)[1].split(" (")[0]
+            else:
+                text = text.split(" ")[0]
         ax.annotate(text, mid, xytext=tuple(lift * nrm), textcoords="offset points",
                     fontsize=6.5, ha="center", va="center", rotation=ang, color="0.15",
                     rotation_mode="anchor", zorder=6)
