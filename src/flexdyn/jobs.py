@@ -94,10 +94,9 @@ def run_model(chain, *, out) -> list:
 
 def _geometry_section(chain, od, written, report):
     """The undeformed geometry (``flexdyn show``): a figure and the members' table."""
-    from flexdyn.model.layout import chain_layout
     from flexdyn.plotting import tmm as P
 
-    lay = chain_layout(chain)
+    lay = chain.layout()
     P.save(lay.plot(), od.path / "geometry.png")
     written.append(od.target / "geometry.png")
     report += ["## Geometry", "",

@@ -20,9 +20,11 @@ from flexdyn.model.files import file_kind
 from flexdyn.model.layout import chain_layout
 
 ROOT = Path(__file__).resolve().parents[2]
-EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
+EXAMPLES = sorted((ROOT / "examples").glob("*.yaml")) + \
+    sorted((ROOT / "examples" / "structures").glob("*.yaml"))
 CHAIN_MODELS = [p for p in EXAMPLES if file_kind(load_yaml(p)) == "chain"]
-OTHER_FILES = [p for p in EXAMPLES if p not in CHAIN_MODELS]
+STRUCTURES = [p for p in EXAMPLES if file_kind(load_yaml(p)) == "structure"]
+OTHER_FILES = [p for p in EXAMPLES if p not in CHAIN_MODELS and p not in STRUCTURES]
 
 
 def run(*args, cwd=None):
@@ -38,16 +40,29 @@ def test_the_examples_are_classified():
     assert {"book_arm_slew.yaml", "book_arm_optimize.yaml"} <= {p.name for p in OTHER_FILES}
 
 
-@pytest.mark.parametrize("path", CHAIN_MODELS, ids=lambda p: p.name)
+@pytest.mark.parametrize("path", CHAIN_MODELS + STRUCTURES, ids=lambda p: p.name)
 def test_show_draws_every_example_model(path, tmp_path, capsys):
     png = tmp_path / f"{path.stem}.png"
     assert main(["show", str(path), "--plot", str(png)]) == 0
     assert png.exists() and png.stat().st_size > 5000
     out = capsys.readouterr().out
-    lay = chain_layout(load_model(path))
+    lay = load_model(path).layout()
     assert out.splitlines()[0].startswith(f"# {lay.name} ({lay.state}): {len(lay.nodes)} nodes")
     for n in lay.nodes:
         assert any(line.split()[0] == n.name for line in out.splitlines()[1:] if line.strip())
+
+
+def test_structure_layout_positions(capsys):
+    """The two-bay portal: columns of 3 m at x = 0, 4, 8 (direction 90: +z), beams of 4 m."""
+    assert {p.name for p in STRUCTURES} >= {"tri_spacecraft.yaml", "two_bay_portal.yaml",
+                                           "triangle.yaml"}
+    path = ROOT / "examples" / "structures" / "two_bay_portal.yaml"
+    assert main(["show", str(path), "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    pos = {n["name"]: n["position"] for n in d["nodes"]}
+    assert pos["top3"] == pytest.approx([8.0, 0.0, 3.0], abs=1e-14)
+    assert pos["top2"] == pytest.approx([4.0, 0.0, 3.0], abs=1e-14)
+    assert sorted(s["node"] for s in d["supports"]) == ["base1", "base2", "base3"]
 
 
 def test_json_parses_and_matches_the_layout(capsys):

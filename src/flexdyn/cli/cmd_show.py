@@ -46,7 +46,12 @@ def load_layout(path):
     kind = file_kind(data)
     if kind == "chain":
         return chain_layout(chain_from_dict(data, source=str(path)))
-    raise ModelError("is not a model file (a chain model has 'elements:'); slew problems, "
+    if kind == "structure":
+        from flexdyn.model.structure_file import structure_from_dict
+
+        return structure_from_dict(data, source=str(path)).layout()
+    raise ModelError("is not a model file (a chain model has 'elements:', a structure "
+                     "'nodes:' and 'members:'); slew problems, "
                      "studies and lumped systems have no geometry to show", source=str(path))
 
 

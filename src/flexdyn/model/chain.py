@@ -223,6 +223,12 @@ class Chain:
                              "elements)", item=what)
         return int(spec)
 
+    def layout(self):
+        """The undeformed geometry (:func:`flexdyn.model.layout.chain_layout`)."""
+        from flexdyn.model.layout import chain_layout
+
+        return chain_layout(self)
+
     def max_phase(self, lap):
         """``(phase, item)``: the largest member wave phase at ``lap`` and the element."""
         prog = self.program

@@ -358,6 +358,35 @@ class Structure:
         return GraphProgram(kind=K, n_nodes=len(self.nodes), links=tuple(links),
                             points=points, supports=supports, labels=self.node_names)
 
+    def layout(self):
+        """The undeformed geometry (:class:`flexdyn.model.layout.Layout`, ``flexdyn show``)."""
+        from flexdyn.model.layout import Layout, LayoutMember, LayoutNode, LayoutSupport
+
+        nodes = []
+        for n in self.nodes:
+            bits = [f"m={n.mass:g}"] if n.mass else []
+            if np.any(np.asarray(n.inertia, dtype=float)):
+                bits.append(f"J={n.inertia if np.ndim(n.inertia) == 0 else list(n.inertia)}")
+            bits += [f"k_{q}={v:g}" for q, v in n.springs.items()]
+            nodes.append(LayoutNode(name=n.name, position=self.positions[n.name],
+                                    mass=float(n.mass), label=", ".join(bits),
+                                    kind="mass" if bits else ""))
+        members = []
+        for i, m in enumerate(self.members):
+            R3, _, _ = self._frames(i)
+            geo = geometry(self.member_programs[i])
+            start = self.positions[m.start]
+            pts = np.array([start + R3.T @ p for p, _ in geo])
+            kinds = [el.type_name for el in m.elements if el.length > 0] or \
+                [m.elements[0].type_name]
+            members.append(LayoutMember(index=i, label=f"members[{i}]", start=m.start,
+                                        end=m.end, points=pts, axes=R3.T,
+                                        kind=kinds[0]))
+        supports = tuple(LayoutSupport(node=n, kind=k) for n, k in self.supports.items()
+                         if k != "free")
+        return Layout(name=self.name, state=self.state, nodes=tuple(nodes),
+                      members=tuple(members), supports=supports)
+
     # --------------------------------------------------------- chain protocol
     def rigid_body_modes(self) -> int:
         """Zero-frequency modes (rigid-body motions and mechanisms), from kinematics."""
