@@ -86,16 +86,27 @@ def _lambdas(mu_key, n, dps):
         mu = mp.mpf(mu_key)
         roots = []
         step = mp.mpf(1) / 50           # roots are about pi apart: a fine sign scan
+        def g(x):                       # same roots, O(1) for any mu
+            return frequency_function(x, mu) / (1 + mu * x**3)
+
         a = step
-        fa = frequency_function(a, mu)
+        fa = g(a)
         while len(roots) < n:
             b = a + step
-            fb = frequency_function(b, mu)
+            fb = g(b)
             if fa == 0:
                 roots.append(a)
             elif fa * fb < 0:
-                roots.append(mp.findroot(lambda x: frequency_function(x, mu), (a, b),
-                                         solver="anderson"))
+                lo, hi = a, b
+                for _ in range(400):       # bisection: certain, and fast enough here
+                    m = (lo + hi) / 2
+                    if g(m) * fa > 0:
+                        lo = m
+                    else:
+                        hi = m
+                    if hi - lo < mp.mpf(10) ** (-dps - 2) * hi:
+                        break
+                roots.append((lo + hi) / 2)
             a, fa = b, fb
         return tuple(roots[:n])
 

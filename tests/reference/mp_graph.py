@@ -22,6 +22,8 @@ Conventions
   (``c, s = cos theta, sin theta``). Members are rigidly connected to both end nodes.
   :func:`positions` places the first node at the origin (or where ``origin=(name, (X, Z))``
   says) and checks that every closed loop closes (1e-9).
+* Numbers are taken as given: a float input such as ``1.2`` is its binary value
+  (``mpf(1.2)``, not ``mpf("1.2")``), so closed forms to compare with must use the same.
 * A node may carry a point mass ``mass`` (both translations) and a rotary inertia
   ``inertia`` (about the out-of-plane axis).
 * Supports: ``"clamped"`` fixes U, W, psi; ``"pinned"`` U, W; ``"roller_x"`` fixes the
@@ -51,7 +53,9 @@ Euler-Bernoulli beam, ``EI w'''' - rhoA omega^2 w = 0``, ``beta^4 = rhoA omega^2
          [-b^3 (S + s),   -b^2 (C - c),    b^3 (cS + sC), -b^2 sS      ],
          [ b^2 (C - c),    b (S - s),     -b^2 sS,         b (sC - cS) ]]   (b = beta)
 
-(``K -> 12, 6L, 4L^2, ...`` EI/L^3 as ``omega -> 0``; :func:`member_stiffness_local` is
+(``K -> 12, 6L, 4L^2, ...`` EI/L^3 as ``omega -> 0``; evaluated with about
+``4 log10(1/lambda)`` extra digits for ``lambda < 1``, where ``1 - cC`` and the numerators
+cancel; :func:`member_stiffness_local` is
 checked against ``B D^-1`` built from ``w = A cos + B sin + C cosh + D sinh`` in the
 self-tests.) Global member matrix ``T^T K T``, assembled by node; a node's point mass and
 rotary inertia add ``-omega^2 diag(m, m, J)``; supports delete their DOFs.
@@ -72,8 +76,15 @@ pivots, in mp) and ``J0`` the sum of the members' clamped-clamped counts:
   ``(-1)^i f > 0``: ``J_beam = i - (1 - (-1)^i sgn f) / 2``. (Checked against the roots
   found one by one in the self-tests.)
 
+Near a member pole the assembled ``K`` has entries of order ``1/Delta`` and the elimination
+loses about ``log10(1/Delta)`` digits of the regular part; each evaluation adds that many
+digits to the working precision (natural frequencies CAN sit on a member pole: a free-free
+beam's roots are those of ``cos cosh = 1`` too).
+
 Frequencies are found by bisection on ``J`` (each index separately, sharing evaluations),
-so a double root is returned twice. The rigid-body count is the dimension of the nullspace of
+so a double root is returned twice; once a bracket holds one simple root and no member
+pole (``J`` and ``J0`` differ by 1 and 0 across it, ``det K`` changes sign) it is finished by
+Illinois regula falsi on ``det K`` (same answer, a few times fewer evaluations). The rigid-body count is the dimension of the nullspace of
 the static stiffness ``K(0)`` (its eigenvalues below ``1e-25 max|eig|``), not assumed.
 """
 
@@ -108,16 +119,21 @@ def member_stiffness_local(L, EA, EI, rhoA, omega):
         kr = [[f * mp.cos(kl), -f], [-f, f * mp.cos(kl)]]
         b = mp.sqrt(omega * mp.sqrt(rhoA / EI))
         lam = b * L
-        c, s, C, S = mp.cos(lam), mp.sin(lam), mp.cosh(lam), mp.sinh(lam)
-        d = EI / (1 - c * C)
-        k11 = d * b**3 * (c * S + s * C)
-        k12 = d * b**2 * s * S
-        k13 = -d * b**3 * (S + s)
-        k14 = d * b**2 * (C - c)
-        k22 = d * b * (s * C - c * S)
-        k24 = d * b * (S - s)
-        kb = [[k11, k12, k13, k14], [k12, k22, -k14, k24],
-              [k13, -k14, k11, -k12], [k14, k24, -k12, k22]]
+        # 1 - cC ~ lam^4 / 6 and its numerators cancel as lam -> 0: work with enough extra
+        # digits that the result keeps the working precision (about 4 digits per decade)
+        extra = 5 + (int(-4 * mp.log10(lam)) if lam < 1 else 0)
+        with mp.extradps(extra):
+            c, s, C, S = mp.cos(lam), mp.sin(lam), mp.cosh(lam), mp.sinh(lam)
+            d = EI / (1 - c * C)
+            k11 = d * b**3 * (c * S + s * C)
+            k12 = d * b**2 * s * S
+            k13 = -d * b**3 * (S + s)
+            k14 = d * b**2 * (C - c)
+            k22 = d * b * (s * C - c * S)
+            k24 = d * b * (S - s)
+        kb = [[+v for v in row] for row in
+              [[k11, k12, k13, k14], [k12, k22, -k14, k24],
+               [k13, -k14, k11, -k12], [k14, k24, -k12, k22]]]
     ia, ib = (0, 3), (1, 2, 4, 5)
     for i in range(2):
         for j in range(2):
@@ -339,16 +355,36 @@ def ldl_inertia(A):
     return neg, det
 
 
+def _pole_digits(frozen, omega):
+    """Digits lost near a member pole: ``-log10`` of the smallest relative ``|sin kL|`` or
+    ``|1 - cC| / max(1, |cC|)`` (0 away from the poles)."""
+    q = mp.mpf(1)
+    for m in frozen[1]:
+        L, EA, EI, rhoA = (mp.mpf(v) for v in m[3:7])
+        q = min(q, abs(mp.sin(omega * mp.sqrt(rhoA / EA) * L)))
+        lam = mp.sqrt(omega * mp.sqrt(rhoA / EI)) * L
+        cC = mp.cos(lam) * mp.cosh(lam)
+        q = min(q, abs(1 - cC) / max(1, abs(cC)))
+    return int(-mp.log10(q)) + 1 if 0 < q < 1 else (0 if q else mp.mp.dps)
+
+
 def _count_det(frozen, omega):
-    """``(J, J0, det K)`` at ``omega``."""
+    """``(J, J0, det K)`` at ``omega``.
+
+    Close to a member's clamped-clamped frequency its stiffness grows like ``1/Delta`` and the
+    elimination loses ``log10(1/Delta)`` digits of the rest: those are added to the working
+    precision (a natural frequency can coincide with a member pole, e.g. the free-free beam,
+    whose roots are those of ``cos cosh = 1`` too).
+    """
     omega = mp.mpf(omega)
-    try:
-        K, _ = _assemble(frozen, omega)
-    except ZeroDivisionError:                     # exactly on a member pole: nudge
-        return _count_det(frozen, omega * (1 + mp.mpf(10) ** (-mp.mp.dps + 5)))
-    j0 = sum(member_clamped_count(*m[3:7], omega) for m in frozen[1])
-    neg, det = ldl_inertia(K)
-    return j0 + neg, j0, det
+    with mp.extradps(_pole_digits(frozen, omega)):
+        try:
+            K, _ = _assemble(frozen, omega)
+        except ZeroDivisionError:                     # exactly on a member pole: nudge
+            return _count_det(frozen, omega * (1 + mp.mpf(10) ** (-mp.mp.dps + 5)))
+        j0 = sum(member_clamped_count(*m[3:7], omega) for m in frozen[1])
+        neg, det = ldl_inertia(K)
+    return j0 + neg, j0, +det
 
 
 def _count(frozen, omega):
