@@ -82,9 +82,10 @@ digits to the working precision (natural frequencies CAN sit on a member pole: a
 beam's roots are those of ``cos cosh = 1`` too).
 
 Frequencies are found by bisection on ``J`` (each index separately, sharing evaluations),
-so a double root is returned twice; once a bracket holds one simple root and no member
-pole (``J`` and ``J0`` differ by 1 and 0 across it, ``det K`` changes sign) it is finished by
-Illinois regula falsi on ``det K`` (same answer, a few times fewer evaluations). The rigid-body count is the dimension of the nullspace of
+so a double root is returned twice; once a bracket holds no member pole (equal ``J0`` at
+its ends) and the count jumps by ``m`` across it, it is finished by Illinois regula falsi on
+``side * |det K|^(1/m)`` (``side = -1`` below the root by the count, ``+1`` above), which
+falls back to bisection the moment a count shows the ``m`` roots are not coincident. The rigid-body count is the dimension of the nullspace of
 the static stiffness ``K(0)`` (its eigenvalues below ``1e-25 max|eig|``), not assumed.
 """
 
@@ -169,6 +170,11 @@ def member_clamped_count(L, EA, EI, rhoA, omega):
 
 # ---------------------------------------------------------------------------- geometry
 def _dir(theta_deg):
+    return _dir_cached(theta_deg, mp.mp.prec)
+
+
+@functools.lru_cache(maxsize=None)
+def _dir_cached(theta_deg, prec):
     t = mp.radians(mp.mpf(theta_deg))
     c, s = mp.cos(t), mp.sin(t)
     # exact values at multiples of 90 degrees (keeps zero entries exactly zero)
@@ -227,7 +233,13 @@ def _dofs(frozen):
             raise ValueError(f"unknown support {kind!r} at {n!r}")
     index = {}
     labels = []
-    for n, _, _ in nodes:
+    # nodes with fewer members first: less fill-in in the elimination (labels follow)
+    degree = {n: 0 for n, _, _ in nodes}
+    for m in members:
+        degree[m[0]] += 1
+        degree[m[1]] += 1
+    order = sorted(range(len(nodes)), key=lambda i: (degree[nodes[i][0]], i))
+    for n, _, _ in (nodes[i] for i in order):
         for d in range(3):
             if d not in _FIXED[sup.get(n, "free")]:
                 index[(n, d)] = len(labels)
@@ -328,12 +340,13 @@ def ldl_inertia(A):
             det *= d
             if d < 0:
                 neg += 1
-            for i in range(k + 1, n):
+            row_k = A[k]
+            nz = [j for j in range(k + 1, n) if row_k[j]]
+            for i in nz:
                 f = A[i][k] / d
-                if f:
-                    row_i, row_k = A[i], A[k]
-                    for j in range(k + 1, n):
-                        row_i[j] -= f * row_k[j]
+                row_i = A[i]
+                for j in nz:
+                    row_i[j] -= f * row_k[j]
             k += 1
         else:
             a, b, c = A[k][k], A[k][k + 1], A[k + 1][k + 1]
@@ -345,12 +358,14 @@ def ldl_inertia(A):
                 neg += 2
             # inverse of the 2x2 pivot
             ia, ib, ic = c / d2, -b / d2, a / d2
-            for i in range(k + 2, n):
+            r0, r1 = A[k], A[k + 1]
+            nz = [j for j in range(k + 2, n) if r0[j] or r1[j]]
+            for i in nz:
                 x, y = A[i][k], A[i][k + 1]
                 f1, f2 = x * ia + y * ib, x * ib + y * ic
                 row_i = A[i]
-                for j in range(k + 2, n):
-                    row_i[j] -= f1 * A[k][j] + f2 * A[k + 1][j]
+                for j in nz:
+                    row_i[j] -= f1 * r0[j] + f2 * r1[j]
             k += 2
     return neg, det
 
@@ -413,19 +428,36 @@ def rigid_modes(structure, dps=DPS):
     return _rigid(_freeze(structure), dps)
 
 
-def _illinois(f, a, b, fa, fb, rel):
-    """Shrink a sign-change bracket of ``f`` to ``rel`` (Illinois regula falsi)."""
+def _cluster(ev, a, b, k, m, rel):
+    """Shrink ``[a, b]`` around ``m`` coincident roots (indices ``k .. k+m-1``), or give up.
+
+    With no member pole in ``[a, b]`` (equal ``J0`` at both ends) ``det K`` is continuous
+    there and vanishes to order ``m`` at a root of multiplicity ``m``; the count says on
+    which side of the root a point lies, so ``phi = side * |det K|^(1/m)`` changes sign
+    there like ``(omega - omega_0)``: Illinois regula falsi on ``phi``. Returns the final
+    bracket, or ``None`` as soon as a point's count lies strictly between (the roots are
+    not coincident after all: the caller bisects on).
+    """
+    def phi(w):
+        j, _, det = ev(w)
+        if j == k - 1:
+            return -abs(det) ** (mp.mpf(1) / m)
+        if j == k - 1 + m:
+            return abs(det) ** (mp.mpf(1) / m)
+        return None
+
+    fa, fb = phi(a), phi(b)
     side = 0
-    for _ in range(300):
+    for _ in range(400):
         if b - a <= rel * b:
-            break
-        x = (a * fb - b * fa) / (fb - fa)
+            return a, b
+        x = (a * fb - b * fa) / (fb - fa) if fb != fa else (a + b) / 2
         if not a < x < b:
             x = (a + b) / 2
-        fx = f(x)
-        if fx == 0:
-            return x, x
-        if (fx < 0) == (fb < 0):
+        fx = phi(x)
+        if fx is None:
+            return None
+        if fx >= 0:
             b, fb = x, fx
             if side == -1:
                 fa /= 2
@@ -435,7 +467,7 @@ def _illinois(f, a, b, fa, fb, rel):
             if side == 1:
                 fb /= 2
             side = 1
-    return a, b
+    return None
 
 
 @functools.lru_cache(maxsize=None)
@@ -461,22 +493,30 @@ def _frequencies(frozen, n, rel, dps):
             lo /= 2
         out = []
         rel = mp.mpf(rel)
-        for k in range(1, n + 1):
+        while len(out) < n:
+            k = len(out) + 1
             a = max([w for w, e in memo.items() if e[0] < k], default=lo)
             b = min(w for w, e in memo.items() if e[0] >= k)
+            m = 1
             while b - a > rel * b:
                 ea, eb = ev(a), ev(b)
-                if (b - a < b / 1000 and ea[0] == k - 1 and eb[0] == k and ea[1] == eb[1]
-                        and ea[2] * eb[2] < 0):
-                    # one simple root, no member pole in [a, b]: det K changes sign once
-                    a, b = _illinois(lambda w: _count_det(frozen, w)[2], a, b, ea[2], eb[2], rel)
-                    break
-                m = (a + b) / 2
-                if J(m) >= k:
-                    b = m
+                if ea[0] == k - 1 and ea[1] == eb[1]:
+                    m = eb[0] - ea[0]
+                    got = _cluster(ev, a, b, k, m, rel)
+                    if got:
+                        a, b = got
+                        break
+                    m = 1
+                    a = max(w for w, e in memo.items() if e[0] < k)
+                    b = min(w for w, e in memo.items() if e[0] >= k)
+                    if b - a <= rel * b:
+                        break
+                mid = (a + b) / 2
+                if J(mid) >= k:
+                    b = mid
                 else:
-                    a = m
-            out.append((a + b) / 2)
+                    a = mid
+            out.extend([(a + b) / 2] * min(m, n - len(out)))
         return tuple(out)
 
 
