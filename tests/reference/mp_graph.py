@@ -103,38 +103,49 @@ _FIXED = {"clamped": (0, 1, 2), "pinned": (0, 1), "roller_x": (0,), "roller_z": 
 
 
 # ---------------------------------------------------------------------------- members
+def rod_stiffness(L, EA, rhoA, omega):
+    """2x2 exact dynamic stiffness of a rod (or a shaft: GJ, polar mass per length), ends (1, 2)."""
+    L, EA, rhoA, omega = (mp.mpf(v) for v in (L, EA, rhoA, omega))
+    if omega == 0:
+        return [[EA / L, -EA / L], [-EA / L, EA / L]]
+    k = omega * mp.sqrt(rhoA / EA)
+    kl = k * L
+    f = EA * k / mp.sin(kl)
+    return [[f * mp.cos(kl), -f], [-f, f * mp.cos(kl)]]
+
+
+def beam_stiffness(L, EI, rhoA, omega):
+    """4x4 exact dynamic stiffness of an Euler-Bernoulli beam, DOFs (w1, w1', w2, w2')."""
+    L, EI, rhoA, omega = (mp.mpf(v) for v in (L, EI, rhoA, omega))
+    if omega == 0:
+        return [[12 * EI / L**3, 6 * EI / L**2, -12 * EI / L**3, 6 * EI / L**2],
+                [6 * EI / L**2, 4 * EI / L, -6 * EI / L**2, 2 * EI / L],
+                [-12 * EI / L**3, -6 * EI / L**2, 12 * EI / L**3, -6 * EI / L**2],
+                [6 * EI / L**2, 2 * EI / L, -6 * EI / L**2, 4 * EI / L]]
+    b = mp.sqrt(omega * mp.sqrt(rhoA / EI))
+    lam = b * L
+    # 1 - cC ~ lam^4 / 6 and its numerators cancel as lam -> 0: work with enough extra
+    # digits that the result keeps the working precision (about 4 digits per decade)
+    extra = 5 + (int(-4 * mp.log10(lam)) if lam < 1 else 0)
+    with mp.extradps(extra):
+        c, s, C, S = mp.cos(lam), mp.sin(lam), mp.cosh(lam), mp.sinh(lam)
+        d = EI / (1 - c * C)
+        k11 = d * b**3 * (c * S + s * C)
+        k12 = d * b**2 * s * S
+        k13 = -d * b**3 * (S + s)
+        k14 = d * b**2 * (C - c)
+        k22 = d * b * (s * C - c * S)
+        k24 = d * b * (S - s)
+    return [[+v for v in row] for row in
+            [[k11, k12, k13, k14], [k12, k22, -k14, k24],
+             [k13, -k14, k11, -k12], [k14, k24, -k12, k22]]]
+
+
 def member_stiffness_local(L, EA, EI, rhoA, omega):
     """6x6 exact dynamic stiffness (list of lists of mpf), local DOFs (u1, w1, psi1, u2, w2, psi2)."""
-    L, EA, EI, rhoA, omega = (mp.mpf(v) for v in (L, EA, EI, rhoA, omega))
     K = [[mp.mpf(0)] * 6 for _ in range(6)]
-    if omega == 0:
-        kr = [[EA / L, -EA / L], [-EA / L, EA / L]]
-        kb = [[12 * EI / L**3, 6 * EI / L**2, -12 * EI / L**3, 6 * EI / L**2],
-              [6 * EI / L**2, 4 * EI / L, -6 * EI / L**2, 2 * EI / L],
-              [-12 * EI / L**3, -6 * EI / L**2, 12 * EI / L**3, -6 * EI / L**2],
-              [6 * EI / L**2, 2 * EI / L, -6 * EI / L**2, 4 * EI / L]]
-    else:
-        k = omega * mp.sqrt(rhoA / EA)
-        kl = k * L
-        f = EA * k / mp.sin(kl)
-        kr = [[f * mp.cos(kl), -f], [-f, f * mp.cos(kl)]]
-        b = mp.sqrt(omega * mp.sqrt(rhoA / EI))
-        lam = b * L
-        # 1 - cC ~ lam^4 / 6 and its numerators cancel as lam -> 0: work with enough extra
-        # digits that the result keeps the working precision (about 4 digits per decade)
-        extra = 5 + (int(-4 * mp.log10(lam)) if lam < 1 else 0)
-        with mp.extradps(extra):
-            c, s, C, S = mp.cos(lam), mp.sin(lam), mp.cosh(lam), mp.sinh(lam)
-            d = EI / (1 - c * C)
-            k11 = d * b**3 * (c * S + s * C)
-            k12 = d * b**2 * s * S
-            k13 = -d * b**3 * (S + s)
-            k14 = d * b**2 * (C - c)
-            k22 = d * b * (s * C - c * S)
-            k24 = d * b * (S - s)
-        kb = [[+v for v in row] for row in
-              [[k11, k12, k13, k14], [k12, k22, -k14, k24],
-               [k13, -k14, k11, -k12], [k14, k24, -k12, k22]]]
+    kr = rod_stiffness(L, EA, rhoA, omega)
+    kb = beam_stiffness(L, EI, rhoA, omega)
     ia, ib = (0, 3), (1, 2, 4, 5)
     for i in range(2):
         for j in range(2):
@@ -143,6 +154,36 @@ def member_stiffness_local(L, EA, EI, rhoA, omega):
         for j in range(4):
             K[ib[i]][ib[j]] = kb[i][j]
     return K
+
+
+def rod_clamped_count(L, EA, rhoA, omega):
+    """Clamped-clamped rod frequencies below ``omega``: ``floor(kL / pi)``."""
+    L, EA, rhoA, omega = (mp.mpf(v) for v in (L, EA, rhoA, omega))
+    return int(mp.floor(omega * mp.sqrt(rhoA / EA) * L / mp.pi)) if omega > 0 else 0
+
+
+def beam_lambda(L, EI, rhoA, omega):
+    """``beta L`` with ``beta^4 = rhoA omega^2 / EI``."""
+    L, EI, rhoA, omega = (mp.mpf(v) for v in (L, EI, rhoA, omega))
+    return mp.sqrt(omega * mp.sqrt(rhoA / EI)) * L
+
+
+def pole_closeness(L, EA, EI, rhoA, omega):
+    """Smallest relative distance to a clamped-clamped pole: ``|sin kL|`` (rod, if ``EA``)
+    and ``|1 - cC| / max(1, |cC|)`` (beam, if ``EI``); 1 at most."""
+    q = mp.mpf(1)
+    if EA:
+        q = min(q, abs(mp.sin(mp.mpf(omega) * mp.sqrt(mp.mpf(rhoA) / mp.mpf(EA)) * mp.mpf(L))))
+    if EI:
+        lam = beam_lambda(L, EI, rhoA, omega)
+        cC = mp.cos(lam) * mp.cosh(lam)
+        q = min(q, abs(1 - cC) / max(1, abs(cC)))
+    return q
+
+
+def digits_for(q):
+    """Extra digits for a pole closeness ``q`` (see :func:`pole_closeness`)."""
+    return int(-mp.log10(q)) + 1 if 0 < q < 1 else (0 if q else mp.mp.dps)
 
 
 def beam_clamped_count(lam):
@@ -160,12 +201,9 @@ def beam_clamped_count(lam):
 
 def member_clamped_count(L, EA, EI, rhoA, omega):
     """J0 of one member: its clamped-clamped natural frequencies below ``omega`` (rod + beam)."""
-    L, EA, EI, rhoA, omega = (mp.mpf(v) for v in (L, EA, EI, rhoA, omega))
-    if omega <= 0:
+    if mp.mpf(omega) <= 0:
         return 0
-    j_rod = int(mp.floor(omega * mp.sqrt(rhoA / EA) * L / mp.pi))
-    lam = mp.sqrt(omega * mp.sqrt(rhoA / EI)) * L
-    return j_rod + beam_clamped_count(lam)
+    return rod_clamped_count(L, EA, rhoA, omega) + beam_clamped_count(beam_lambda(L, EI, rhoA, omega))
 
 
 # ---------------------------------------------------------------------------- geometry
@@ -371,16 +409,8 @@ def ldl_inertia(A):
 
 
 def _pole_digits(frozen, omega):
-    """Digits lost near a member pole: ``-log10`` of the smallest relative ``|sin kL|`` or
-    ``|1 - cC| / max(1, |cC|)`` (0 away from the poles)."""
-    q = mp.mpf(1)
-    for m in frozen[1]:
-        L, EA, EI, rhoA = (mp.mpf(v) for v in m[3:7])
-        q = min(q, abs(mp.sin(omega * mp.sqrt(rhoA / EA) * L)))
-        lam = mp.sqrt(omega * mp.sqrt(rhoA / EI)) * L
-        cC = mp.cos(lam) * mp.cosh(lam)
-        q = min(q, abs(1 - cC) / max(1, abs(cC)))
-    return int(-mp.log10(q)) + 1 if 0 < q < 1 else (0 if q else mp.mp.dps)
+    """Digits lost near a member pole (0 away from the poles)."""
+    return digits_for(min([pole_closeness(*m[3:7], omega) for m in frozen[1]] or [1]))
 
 
 def _count_det(frozen, omega):
@@ -470,54 +500,68 @@ def _cluster(ev, a, b, k, m, rel):
     return None
 
 
+def solve_frequencies(count_det, n, rel):
+    """The lowest ``n`` roots of a counting function (shared by the planar and spatial code).
+
+    ``count_det(omega) -> (J, J0, det)`` with ``J`` the number of (elastic) frequencies below
+    ``omega``, ``J0`` the members' pole count, ``det`` the assembled determinant. Bisection on
+    ``J``, then :func:`_cluster` once a bracket has no pole; repeated roots are repeated.
+    """
+    memo = {}
+
+    def ev(w):
+        if w not in memo:
+            memo[w] = count_det(w)
+        return memo[w]
+
+    def J(w):
+        return ev(w)[0]
+
+    hi = mp.mpf(1)
+    while J(hi) < n:
+        hi *= 2
+    lo = hi
+    while J(lo) > 0 and lo > mp.mpf(10) ** -20:
+        lo /= 2
+    out = []
+    rel = mp.mpf(rel)
+    while len(out) < n:
+        k = len(out) + 1
+        a = max([w for w, e in memo.items() if e[0] < k], default=lo)
+        b = min(w for w, e in memo.items() if e[0] >= k)
+        m = 1
+        while b - a > rel * b:
+            ea, eb = ev(a), ev(b)
+            if ea[0] == k - 1 and ea[1] == eb[1]:
+                m = eb[0] - ea[0]
+                got = _cluster(ev, a, b, k, m, rel)
+                if got:
+                    a, b = got
+                    break
+                m = 1
+                a = max(w for w, e in memo.items() if e[0] < k)
+                b = min(w for w, e in memo.items() if e[0] >= k)
+                if b - a <= rel * b:
+                    break
+            mid = (a + b) / 2
+            if J(mid) >= k:
+                b = mid
+            else:
+                a = mid
+        out.extend([(a + b) / 2] * min(m, n - len(out)))
+    return tuple(out)
+
+
 @functools.lru_cache(maxsize=None)
 def _frequencies(frozen, n, rel, dps):
     with mp.workdps(dps):
         nr = _rigid(frozen, dps)
-        memo = {}
 
-        def ev(w):
-            if w not in memo:
-                j, j0, det = _count_det(frozen, w)
-                memo[w] = (j - nr, j0, det)
-            return memo[w]
+        def cd(w):
+            j, j0, det = _count_det(frozen, w)
+            return j - nr, j0, det
 
-        def J(w):
-            return ev(w)[0]
-
-        hi = mp.mpf(1)
-        while J(hi) < n:
-            hi *= 2
-        lo = hi
-        while J(lo) > 0 and lo > mp.mpf(10) ** -20:
-            lo /= 2
-        out = []
-        rel = mp.mpf(rel)
-        while len(out) < n:
-            k = len(out) + 1
-            a = max([w for w, e in memo.items() if e[0] < k], default=lo)
-            b = min(w for w, e in memo.items() if e[0] >= k)
-            m = 1
-            while b - a > rel * b:
-                ea, eb = ev(a), ev(b)
-                if ea[0] == k - 1 and ea[1] == eb[1]:
-                    m = eb[0] - ea[0]
-                    got = _cluster(ev, a, b, k, m, rel)
-                    if got:
-                        a, b = got
-                        break
-                    m = 1
-                    a = max(w for w, e in memo.items() if e[0] < k)
-                    b = min(w for w, e in memo.items() if e[0] >= k)
-                    if b - a <= rel * b:
-                        break
-                mid = (a + b) / 2
-                if J(mid) >= k:
-                    b = mid
-                else:
-                    a = mid
-            out.extend([(a + b) / 2] * min(m, n - len(out)))
-        return tuple(out)
+        return solve_frequencies(cd, n, rel)
 
 
 def frequencies(structure, n=12, rel=1e-25, dps=DPS):
