@@ -27,8 +27,8 @@ Conventions
   A planar member of :mod:`mp_graph` in the X-Z plane with roll 0 bends with ``EIy``.
 * Node ``mass`` acts on the three translations; ``inertia`` on the rotations: a number
   (isotropic), three principal values (about the global axes unless ``axes``), or three
-  principal values with ``axes`` = three orthonormal row vectors in (X, Y, Z): the tensor
-  ``sum_i J_i a_i a_i^T``.
+  principal values with ``axes`` = three orthonormal row vectors in (X, Y, Z) (floats,
+  decimal strings or mpf): the tensor ``sum_i J_i a_i a_i^T``.
 * Supports: ``"clamped"`` (all six), ``"pinned"`` (the three translations), ``"free"``, or
   an iterable of DOF names among ``UX UY UZ RX RY RZ``.
 
@@ -104,7 +104,8 @@ def _freeze(structure):
         J = d.get("inertia", 0.0)
         J = float(J) if isinstance(J, (int, float)) else tuple(float(v) for v in J)
         axes = d.get("axes")
-        axes = None if axes is None else tuple(tuple(float(v) for v in r) for r in axes)
+        axes = None if axes is None else tuple(
+            tuple(v if isinstance(v, (str, mp.mpf)) else float(v) for v in r) for r in axes)
         nodes.append((n, float(d.get("mass", 0.0)), J, axes))
     members = tuple(_norm_member(m) for m in structure["members"])
     sup = []
