@@ -242,3 +242,29 @@ def test_anisotropic_point_mass_in_a_spatial_chain():
     with pytest.raises(ModelError, match="three orthonormal rows"):
         chain_from_dict({**spec, "elements": [spec["elements"][0], {
             **spec["elements"][1], "inertia_axes": [[1, 0, 0], [0, 1, 0], [0, 1, 0]]}]})
+
+
+def test_closed_loop_eigenvalues_with_a_controlled_joint_at_a_node():
+    """The damped PD-joint arm of tests/analysis/test_damped_reference.py (joint to ground
+    behind gear and shaft, Kelvin-Voigt beam, tip mass) written as a structure: a pinned
+    base node, one member (joint, beam) and the tip mass as a node. Every eigenvalue is
+    a root of the independent reference determinant (tests/reference/mp_chain.py) to
+    1e-9 and none is missed (winding number = reference count)."""
+    from flexdyn.analysis.eigenvalues import eigenvalues
+    from flexdyn.model import Controller, Joint
+    from tests.analysis import test_damped_reference as R
+
+    joint = Joint(controller=Controller.pid(kp=R.KP, kd=R.KD), to="ground",
+                  motor_inertia=R.JM, gear_ratio=R.N, shaft_stiffness=R.KS)
+    arm = Beam(length=R.BL, EI=R.BEI, mass_per_length=R.BRHO, kelvin_voigt=R.BETA)
+    st = Structure(nodes=[Node("base"), Node("tip", mass=R.TM, inertia=R.TJ)],
+                   members=[Member("base", "tip", (joint, arm))], supports={"base": "pinned"},
+                   state="planar_bending")
+    ev = eigenvalues(st, region=R.REGION)
+    assert len(ev.values) >= 4
+    for v in ev.values:
+        with mp.workdps(40):
+            r = complex(mp.findroot(R._ref, mp.mpc(v), verify=False))
+        assert abs(complex(R._ref(r))) < 1e-6 * abs(complex(R._ref(r * (1 + 1e-6))))
+        assert abs(r - v) <= 1e-9 * abs(v), (v, r)
+    assert round(R._reference_count(R.REGION)) == ev.winding_number == len(ev.values)
