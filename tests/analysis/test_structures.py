@@ -115,3 +115,28 @@ def test_chain_cases_give_the_chain_form_to_1e_14(name):
     f1 = natural_frequencies(ch, count=N)
     f2 = natural_frequencies(structure_of(name), count=N)
     np.testing.assert_allclose(f2.omega, f1.omega, rtol=1e-14)
+
+
+@pytest.mark.parametrize("name, inp, out", [("tri_spacecraft", "a:w", "b:w"),
+                                            ("triangle_pinned", "b:u", "c:psi"),
+                                            ("two_bay_portal", "top0:u", "top2:w")])
+def test_node_frf_against_the_40_digit_dynamic_stiffness(name, inp, out):
+    """H = (K(omega)^-1)[out, in] of the reference's assembled exact dynamic stiffness
+    (its DOFs U, W, psi are flexdyn's u, w, psi), at frequencies between resonances."""
+    from flexdyn.analysis.structure import node_response
+
+    s = structure_of(name)
+    f = natural_frequencies(s, count=4)
+    omega = np.concatenate([[0.37 * f.omega[0]], 0.5 * (f.omega[:-1] + f.omega[1:]) * 1.013])
+    h = node_response(s, input=inp, output=out, omega=omega).response
+    name_of = {"u": "U", "w": "W", "psi": "psi"}
+    for w, hk in zip(omega, h):
+        with mp.workdps(40):
+            K, labels = mp_graph.dynamic_stiffness(gc.case(name), w)
+            i = labels.index((inp.split(":")[0], name_of[inp.split(":")[1]]))
+            o = labels.index((out.split(":")[0], name_of[out.split(":")[1]]))
+            e = mp.matrix(len(labels), 1)
+            e[i] = 1
+            ref = mp.lu_solve(K, e)[o]
+        assert abs(hk.real - float(ref)) <= 1e-11 * abs(float(ref)) + 1e-300, (w, hk, ref)
+        assert hk.imag == 0.0

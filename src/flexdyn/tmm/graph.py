@@ -396,8 +396,8 @@ class GraphProgram:
                 # its last pivot is not added to the node's block first (at a free end
                 # the condensed stiffness is far below the member's own)
                 nnew = st.nq - nq0
-                end = self._eliminate_ready(st, maps, blocks, unfinished, extra=st.G.copy(),
-                                            trailing=nnew)
+                end = self._eliminate_ready(st, maps, blocks, unfinished | {step.end},
+                                            extra=st.G.copy(), trailing=nnew)
                 st.G = end
                 self._close(st, step, maps, st.nq - nnew)
             self._eliminate_ready(st, maps, blocks, unfinished)
