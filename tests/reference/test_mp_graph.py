@@ -294,3 +294,14 @@ def test_opensees_counts_the_rigid_modes_of_the_free_triangle():
     ref = G.case_frequencies("triangle_free", 12)
     for x, e, w in zip(r.frequencies, r.errors, ref):
         assert abs(x - float(w)) <= 2 * e + 1e-10 * float(w)
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not P.available(), reason=f"OpenSees peer: {P.why_unavailable()}")
+@pytest.mark.parametrize("name", sorted(C.CASES))
+def test_opensees_converged_matches_mp_graph_on_every_case(name):
+    ref = G.case_frequencies(name, 12)
+    r = P.converged_frequencies(C.CASES[name], 12)
+    assert r.n_rigid == C.CASES[name]["rigid"]
+    for x, e, w in zip(r.frequencies, r.errors, ref):
+        assert abs(x - float(w)) <= 2 * e + 1e-10 * float(w), (name, x, e, w)
