@@ -55,9 +55,8 @@ Euler-Bernoulli beam, ``EI w'''' - rhoA omega^2 w = 0``, ``beta^4 = rhoA omega^2
 
 (``K -> 12, 6L, 4L^2, ...`` EI/L^3 as ``omega -> 0``; evaluated with about
 ``4 log10(1/lambda)`` extra digits for ``lambda < 1``, where ``1 - cC`` and the numerators
-cancel; :func:`member_stiffness_local` is
-checked against ``B D^-1`` built from ``w = A cos + B sin + C cosh + D sinh`` in the
-self-tests.) Global member matrix ``T^T K T``, assembled by node; a node's point mass and
+cancel; :func:`member_stiffness_local` is checked against ``B D^-1`` built from
+``w = A cos + B sin + C cosh + D sinh`` in the self-tests.) Global member matrix ``T^T K T``, assembled by node; a node's point mass and
 rotary inertia add ``-omega^2 diag(m, m, J)``; supports delete their DOFs.
 
 Wittrick-Williams count
@@ -85,8 +84,22 @@ Frequencies are found by bisection on ``J`` (each index separately, sharing eval
 so a double root is returned twice; once a bracket holds no member pole (equal ``J0`` at
 its ends) and the count jumps by ``m`` across it, it is finished by Illinois regula falsi on
 ``side * |det K|^(1/m)`` (``side = -1`` below the root by the count, ``+1`` above), which
-falls back to bisection the moment a count shows the ``m`` roots are not coincident. The rigid-body count is the dimension of the nullspace of
-the static stiffness ``K(0)`` (its eigenvalues below ``1e-25 max|eig|``), not assumed.
+falls back to bisection the moment a count shows the ``m`` roots are not coincident.
+The rigid-body count is the dimension of the nullspace of the static stiffness ``K(0)``
+(its eigenvalues below ``1e-25 max|eig|``), not assumed; the elastic frequencies are the
+roots of ``J(omega) - n_rigid``.
+
+Relation to :mod:`mp_frame`: its corner ``+theta`` turns the next member's axis from its x
+toward its z, i.e. adds ``+theta`` to ``direction_deg`` here (the self-tests check a U and
+a Z frame, whose spectra differ); a frequency cannot see a global mirror, only the relative
+signs of the corners.
+
+API: :func:`frequencies`, :func:`rigid_modes`, :func:`count`, :func:`dynamic_stiffness`,
+:func:`mode_shape`, :func:`positions`, :func:`case_frequencies` /
+:func:`case_rigid_modes` (by name in ``graph_cases.CASES``); building blocks
+:func:`rod_stiffness`, :func:`beam_stiffness`, :func:`member_stiffness_local`,
+:func:`member_clamped_count`, :func:`beam_clamped_count`, :func:`ldl_inertia`,
+:func:`solve_frequencies` (shared with :mod:`mp_graph3d`).
 """
 
 from __future__ import annotations
