@@ -279,31 +279,43 @@ def frequencies(structure, n=12, rel=1e-25, dps=DPS):
     return list(_frequencies(_freeze(structure), n, float(rel), dps))
 
 
-def from_planar(structure, EI_out=None, GJ=None, rhoIp=None, inertia_out=None):
-    """A planar :mod:`mp_graph` structure placed in the X-Z plane as a spatial one.
+def from_planar(structure, EI_out=None, GJ=None, rhoIp=None, inertia_out=None, plane="XZ"):
+    """A planar :mod:`mp_graph` structure placed in the X-Z (or X-Y) plane as a spatial one.
 
-    In-plane bending keeps ``EI`` (as ``EIy``); out of plane ``EIz = EI_out`` (default
-    ``EI``), torsion ``GJ`` (default ``EI``) with ``rhoIp`` (default ``rhoA / 100``). Node
-    rotary inertia ``J`` is about Y; about X and Z ``inertia_out`` (default ``J``). Supports:
-    clamped -> clamped, pinned -> the three translations and RX, RZ (a planar pin),
-    roller_x -> UX, UY, RX, RZ; roller_z -> UZ, UY, RX, RZ; free -> free. The in-plane
-    spectrum of the result is the planar one (the out-of-plane modes are added).
+    ``plane="XZ"``: planar (X, Z, psi) -> (UX, UZ, -RY); the members bend in plane with
+    ``EIy`` (local z in the plane). ``plane="XY"``: planar (X, Z, psi) -> (UX, UY, +RZ);
+    the members (all horizontal, up = Z, local y in the plane) bend in plane with ``EIz``.
+    Out of plane: the other bending stiffness ``EI_out`` (default ``EI``), torsion ``GJ``
+    (default ``EI``) with ``rhoIp`` (default ``rhoA / 100``); node rotary inertia ``J`` about
+    the plane's normal, ``inertia_out`` (default ``J``) about the two in-plane axes.
+    Supports keep their in-plane meaning (roller_x fixes UX; roller_z fixes the second
+    in-plane translation) and fix the three out-of-plane DOFs (clamped: all six; free:
+    none). The in-plane spectrum of the result is the planar one.
     """
+    if plane not in ("XZ", "XY"):
+        raise ValueError(plane)
+    xy = plane == "XY"
+    # DOF names of planar (U, W, psi) and of the out-of-plane set
+    inplane = ("UX", "UY", "RZ") if xy else ("UX", "UZ", "RY")
+    outplane = ("UZ", "RX", "RY") if xy else ("UY", "RX", "RZ")
     nodes = {}
     for n, d in structure["nodes"].items():
         J = float(d.get("inertia", 0.0))
         Jo = J if inertia_out is None else float(inertia_out)
-        nodes[n] = dict(mass=float(d.get("mass", 0.0)), inertia=(Jo, J, Jo))
+        nodes[n] = dict(mass=float(d.get("mass", 0.0)),
+                        inertia=(Jo, Jo, J) if xy else (Jo, J, Jo))
     members = []
     for a, b, th, L, EA, EI, rhoA in structure["members"]:
         with mp.workdps(60):
             c, s = G._dir(th)
-            d = (mp.nstr(c, 55), "0", mp.nstr(s, 55))      # exact at multiples of 90 degrees
-        members.append((a, b, d, L, EA,
-                        EI if GJ is None else GJ, EI, EI if EI_out is None else EI_out,
+            c, s = mp.nstr(c, 55), mp.nstr(s, 55)      # exact at multiples of 90 degrees
+        d = (c, s, "0") if xy else (c, "0", s)
+        EIo = EI if EI_out is None else EI_out
+        EIy, EIz = (EIo, EI) if xy else (EI, EIo)
+        members.append((a, b, d, L, EA, EI if GJ is None else GJ, EIy, EIz,
                         rhoA, rhoA / 100 if rhoIp is None else rhoIp, 0.0))
-    conv = {"clamped": "clamped", "pinned": ("UX", "UY", "UZ", "RX", "RZ"),
-            "roller_x": ("UX", "UY", "RX", "RZ"), "roller_z": ("UZ", "UY", "RX", "RZ"),
+    conv = {"clamped": "clamped", "pinned": inplane[:2] + outplane,
+            "roller_x": inplane[:1] + outplane, "roller_z": inplane[1:2] + outplane,
             "free": ()}
     supports = {n: conv[k] for n, k in (structure.get("supports") or {}).items()}
     return dict(nodes=nodes, members=members, supports=supports)

@@ -57,6 +57,20 @@ def test_planar_structure_embedded_in_the_XZ_plane():
     assert len(f3) > len(inplane)                        # and out-of-plane modes besides
 
 
+def test_planar_structure_embedded_in_the_XY_plane():
+    # in-plane bending now through (v, rz) and EIz (horizontal members: local y in the
+    # plane). NB a spectrum cannot see a sign flip of every rotation (a similarity), so
+    # neither embedding checks rz = +v' / ry = -w'; the rotation test below does (it fails
+    # when either is flipped: checked by mutation)
+    s3 = S.from_planar(C.CASES["triangle_pinned"], EI_out=3.0, plane="XY")
+    f3 = S.frequencies(s3, 6)
+    f2 = G.case_frequencies("triangle_pinned", 12)
+    inplane = [w for w in f2 if w < f3[-1]]
+    assert len(inplane) >= 2
+    for w in inplane:
+        assert min(_rel(x, w) for x in f3) < 1e-24
+
+
 def test_free_spatial_structures_have_six_rigid_modes():
     assert S.rigid_modes(S.from_planar(C.CASES["triangle_free"])) == 6
     assert S.rigid_modes(S.from_planar(C.CASES["triangle_pinned"])) == 1   # turns about Y
