@@ -116,3 +116,53 @@ TRI_SPACECRAFT_HUB = dict(J=1.5, M=3.0, L=1.0, EI=1.0, EA=100.0, rhoA=1.0, n_arm
 def case(name):
     """A deep copy of the structure ``name`` of :data:`CASES`."""
     return copy.deepcopy(CASES[name])
+
+
+# ------------------------------------------------------------------------------ spatial
+# Structures of mp_graph3d: members (a, b, direction (dX, dY, dZ), L, EA, GJ, EIy, EIz,
+# rhoA, rhoIp, roll_deg); node "inertia" a number or (J_X, J_Y, J_Z) (optionally "axes");
+# supports "clamped" (six DOFs), "pinned" (three translations), "free", or DOF names among
+# UX UY UZ RX RY RZ (rotations right-handed about X, Y, Z; the planar psi is -RY).
+def _m3(a, b, d, L, EA, GJ, EIy, EIz, rhoA, rhoIp, roll=0.0):
+    return (a, b, d, L, EA, GJ, EIy, EIz, rhoA, rhoIp, roll)
+
+
+_S3 = dict(EA=4.2e8, GJ=8.0e5, EIy=2.1e6, EIz=1.0e6, rhoA=15.7, rhoIp=0.05)
+
+SPATIAL_CASES = {
+    # one member along (1, 2, 3), rolled 30 degrees: four uncoupled closed forms
+    "skew_cantilever": dict(
+        nodes={"a": {}, "b": {}},
+        members=[_m3("a", "b", (1, 2, 3), 1.0, 100.0, 3.0, 1.0, 2.0, 1.0, 0.05, 30.0)],
+        supports={"a": "clamped"}, rigid=0),
+    # clamped a; a->b along X, b->c along Y (rolled 25 degrees), b->d along (0, 1, 1);
+    # anisotropic sections, point masses, an axis-aligned anisotropic inertia at c
+    "tripod": dict(
+        nodes={"a": {}, "b": dict(mass=0.3), "d": {},
+               "c": dict(mass=0.5, inertia=(0.01, 0.02, 0.05))},
+        members=[_m3("a", "b", (1, 0, 0), 1.0, 100.0, 0.8, 1.0, 1.5, 1.0, 0.02),
+                 _m3("b", "c", (0, 1, 0), 0.8, 100.0, 0.8, 1.0, 1.5, 1.0, 0.02, 25.0),
+                 _m3("b", "d", (0, 1, 1), 0.5, 100.0, 0.8, 2.0, 1.0, 1.0, 0.02)],
+        supports={"a": "clamped"}, rigid=0),
+    # the two-bay portal in the X-Z plane as a space frame (out-of-plane EIz = 1e6,
+    # GJ = 8e5, rhoIp = 0.05); its in-plane modes are those of two_bay_portal
+    "portal_3d": dict(
+        nodes={n: {} for n in ("base0", "base1", "base2", "top0", "top1", "top2")},
+        members=[_m3(f"base{i}", f"top{i}", (0, 0, 1), 3.0, *_S3.values()) for i in range(3)]
+        + [_m3(f"top{i}", f"top{i + 1}", (1, 0, 0), 4.0, *_S3.values()) for i in range(2)],
+        supports={"base0": "clamped", "base1": "clamped", "base2": "clamped"}, rigid=0),
+    # the spacecraft in the X-Z plane in space: hub inertia 1.5 about Y (the planar one),
+    # 1.0 about X and 2.0 about Z; arms GJ = 1, rhoIp = 0.02, EIz = 2 (out of plane); free
+    "tri_spacecraft_3d": dict(
+        nodes={"hub": dict(mass=3.0, inertia=(1.0, 1.5, 2.0)), "a": {}, "b": {}, "c": {}},
+        members=[_m3("hub", x, d, 1.0, 100.0, 1.0, 1.0, 2.0, 1.0, 0.02)
+                 for x, d in (("a", (1, 0, 0)),
+                              ("b", ("-0.5", "0", "0.8660254037844386467637231707529361834714")),
+                              ("c", ("-0.5", "0", "-0.8660254037844386467637231707529361834714")))],
+        supports={}, rigid=6),
+}
+
+
+def spatial_case(name):
+    """A deep copy of the structure ``name`` of :data:`SPATIAL_CASES`."""
+    return copy.deepcopy(SPATIAL_CASES[name])

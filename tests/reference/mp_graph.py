@@ -119,7 +119,7 @@ _FIXED = {"clamped": (0, 1, 2), "pinned": (0, 1), "roller_x": (0,), "roller_z": 
 def rod_stiffness(L, EA, rhoA, omega):
     """2x2 exact dynamic stiffness of a rod (or a shaft: GJ, polar mass per length), ends (1, 2)."""
     L, EA, rhoA, omega = (mp.mpf(v) for v in (L, EA, rhoA, omega))
-    if omega == 0:
+    if omega == 0 or rhoA == 0:                  # static (or massless: quasi-static)
         return [[EA / L, -EA / L], [-EA / L, EA / L]]
     k = omega * mp.sqrt(rhoA / EA)
     kl = k * L
@@ -172,7 +172,7 @@ def member_stiffness_local(L, EA, EI, rhoA, omega):
 def rod_clamped_count(L, EA, rhoA, omega):
     """Clamped-clamped rod frequencies below ``omega``: ``floor(kL / pi)``."""
     L, EA, rhoA, omega = (mp.mpf(v) for v in (L, EA, rhoA, omega))
-    return int(mp.floor(omega * mp.sqrt(rhoA / EA) * L / mp.pi)) if omega > 0 else 0
+    return int(mp.floor(omega * mp.sqrt(rhoA / EA) * L / mp.pi)) if omega > 0 and rhoA else 0
 
 
 def beam_lambda(L, EI, rhoA, omega):
@@ -185,7 +185,7 @@ def pole_closeness(L, EA, EI, rhoA, omega):
     """Smallest relative distance to a clamped-clamped pole: ``|sin kL|`` (rod, if ``EA``)
     and ``|1 - cC| / max(1, |cC|)`` (beam, if ``EI``); 1 at most."""
     q = mp.mpf(1)
-    if EA:
+    if EA and rhoA:
         q = min(q, abs(mp.sin(mp.mpf(omega) * mp.sqrt(mp.mpf(rhoA) / mp.mpf(EA)) * mp.mpf(L))))
     if EI:
         lam = beam_lambda(L, EI, rhoA, omega)

@@ -319,3 +319,15 @@ def from_planar(structure, EI_out=None, GJ=None, rhoIp=None, inertia_out=None, p
             "free": ()}
     supports = {n: conv[k] for n, k in (structure.get("supports") or {}).items()}
     return dict(nodes=nodes, members=members, supports=supports)
+
+
+def case_frequencies(name, n=12):
+    """:func:`frequencies` of the structure ``name`` of ``graph_cases.SPATIAL_CASES`` (cached)."""
+    from tests.reference import graph_cases
+    return frequencies(graph_cases.SPATIAL_CASES[name], n)
+
+
+def case_rigid_modes(name):
+    """:func:`rigid_modes` of the structure ``name`` of ``graph_cases.SPATIAL_CASES``."""
+    from tests.reference import graph_cases
+    return rigid_modes(graph_cases.SPATIAL_CASES[name])

@@ -52,16 +52,25 @@ req = json.load(sys.stdin)
 out = []
 for m in req["models"]:
     ops.wipe()
-    ops.model("basic", "-ndm", 2, "-ndf", 3)
-    for tag, x, y in m["nodes"]:
-        ops.node(tag, x, y)
-    for tag, mx, my, mr in m["masses"]:
-        ops.mass(tag, mx, my, mr)
-    for tag, fx, fy, fr in m["fix"]:
-        ops.fix(tag, fx, fy, fr)
-    ops.geomTransf("Linear", 1)
-    for tag, i, j, EA, EI, rhoA in m["elements"]:
-        ops.element("elasticBeamColumn", tag, i, j, EA, 1.0, EI, 1, "-mass", rhoA, "-cMass")
+    if m.get("ndm", 2) == 2:
+        ops.model("basic", "-ndm", 2, "-ndf", 3)
+    else:
+        ops.model("basic", "-ndm", 3, "-ndf", 6)
+    for tag, *xyz in m["nodes"]:
+        ops.node(tag, *xyz)
+    for tag, *mm in m["masses"]:
+        ops.mass(tag, *mm)
+    for tag, *ff in m["fix"]:
+        ops.fix(tag, *ff)
+    if m.get("ndm", 2) == 2:
+        ops.geomTransf("Linear", 1)
+        for tag, i, j, EA, EI, rhoA in m["elements"]:
+            ops.element("elasticBeamColumn", tag, i, j, EA, 1.0, EI, 1, "-mass", rhoA, "-cMass")
+    else:
+        for tag, i, j, A, G, J, Iy, Iz, rhoA, vecxz in m["elements"]:
+            ops.geomTransf("Linear", tag, *vecxz)
+            ops.element("elasticBeamColumn", tag, i, j, A, 1.0, G, J, Iy, Iz, tag,
+                        "-mass", rhoA, "-cMass")
     args = [m["solver"]] if m["solver"] else []
     out.append([float(v) for v in ops.eigen(*args, m["n"])])
 ops.wipe()
@@ -229,7 +238,10 @@ def converged_frequencies(structure, n_modes=12, levels=(8, 16, 32, 64), solver=
     ``|d2| + |d1|`` as its error.
     """
     key = json.dumps(structure, sort_keys=True)
-    res = _levels(key, n_modes, tuple(levels), solver)
+    return _richardson(_levels(key, n_modes, tuple(levels), solver), levels)
+
+
+def _richardson(res, levels):
     rigid = {r for r, _ in res}
     if len(rigid) != 1:
         raise RuntimeError(f"rigid-body count differs between meshes: {[r for r, _ in res]}")
@@ -254,3 +266,122 @@ def converged_frequencies(structure, n_modes=12, levels=(8, 16, 32, 64), solver=
             out.append(f3)
             err.append(abs(d2) + abs(d1) + 1e-12 * abs(f3))
     return Converged(out, err, {n: x for n, x in zip(levels, f)}, rigid.pop())
+
+
+# ------------------------------------------------------------------------------ spatial
+# Structures of mp_graph3d: members (a, b, direction, L, EA, GJ, EIy, EIz, rhoA, rhoIp,
+# roll_deg). OpenSees's 3-D elasticBeamColumn takes (A, E, G, J, Iy, Iz) and a geomTransf
+# vector in the local x-z plane: given the local z axis itself (computed here, in floats,
+# from the same written convention: up = Z, or X within 1e-9 of vertical; z0 = up - (up.x)x;
+# y0 = z0 x x; roll about x). Its consistent mass includes the torsional inertia as
+# rhoA * J / A per length: with E = 1 (A = EA, Iy = EIy, Iz = EIz) the shear modulus is set
+# to G = rhoA GJ / (EA rhoIp), so that J = GJ / G gives rhoA J / A = rhoIp. Node inertia:
+# OpenSees's nodal mass is diagonal, so only inertias without ``axes`` (principal values
+# about X, Y, Z) are accepted.
+_FIX3 = {"clamped": ("UX", "UY", "UZ", "RX", "RY", "RZ"), "pinned": ("UX", "UY", "UZ"),
+         "free": ()}
+_DOF3 = ("UX", "UY", "UZ", "RX", "RY", "RZ")
+
+
+def _axes3(direction, roll_deg):
+    n = math.sqrt(sum(float(v) ** 2 for v in direction))
+    x = [float(v) / n for v in direction]
+    up = [1.0, 0.0, 0.0] if math.hypot(x[0], x[1]) < 1e-9 else [0.0, 0.0, 1.0]
+    d = sum(u * v for u, v in zip(up, x))
+    z0 = [u - d * v for u, v in zip(up, x)]
+    nz = math.sqrt(sum(v * v for v in z0))
+    z0 = [v / nz for v in z0]
+    y0 = [z0[1] * x[2] - z0[2] * x[1], z0[2] * x[0] - z0[0] * x[2], z0[0] * x[1] - z0[1] * x[0]]
+    r = math.radians(roll_deg)
+    z = [-math.sin(r) * a + math.cos(r) * b for a, b in zip(y0, z0)]
+    return x, z
+
+
+def _positions3(structure):
+    nodes = list(structure["nodes"])
+    adj = {n: [] for n in nodes}
+    for m in structure["members"]:
+        a, b, d, L = m[0], m[1], m[2], m[3]
+        n = math.sqrt(sum(float(v) ** 2 for v in d))
+        e = [float(v) / n * L for v in d]
+        adj[a].append((b, e))
+        adj[b].append((a, [-v for v in e]))
+    pos = {}
+    for start in nodes:
+        if start in pos:
+            continue
+        pos[start] = (0.0, 0.0, 0.0)
+        stack = [start]
+        while stack:
+            n = stack.pop()
+            for o, e in adj[n]:
+                if o not in pos:
+                    pos[o] = tuple(p + v for p, v in zip(pos[n], e))
+                    stack.append(o)
+    return pos
+
+
+def model3d(structure, per_member, n_eig, solver=None):
+    """The OpenSees 3-D model (JSON-able dict) of an :mod:`mp_graph3d` structure."""
+    pos = _positions3(structure)
+    tags = {name: i + 1 for i, name in enumerate(structure["nodes"])}
+    nodes = [[tags[n], *map(float, pos[n])] for n in structure["nodes"]]
+    elements = []
+    nxt = len(nodes) + 1
+    for m in structure["members"]:
+        m = tuple(m) + ((0.0,) if len(m) == 10 else ())
+        a, b, d, L, EA, GJ, EIy, EIz, rhoA, rhoIp, roll = m
+        x, z = _axes3(d, roll)
+        chain = [tags[a]]
+        for k in range(1, per_member):
+            nodes.append([nxt, *(pos[a][i] + L * x[i] * k / per_member for i in range(3))])
+            chain.append(nxt)
+            nxt += 1
+        chain.append(tags[b])
+        if not rhoIp:
+            raise ValueError("the OpenSees peer needs rhoIp > 0 (its torsional mass is rhoA J/A)")
+        G = rhoA * GJ / (EA * rhoIp)
+        for i, j in zip(chain, chain[1:]):
+            elements.append([len(elements) + 1, i, j, float(EA), float(G), float(GJ / G),
+                             float(EIy), float(EIz), float(rhoA), z])
+    masses = []
+    for n, dct in structure["nodes"].items():
+        if dct.get("axes") is not None:
+            raise ValueError("the OpenSees peer takes node inertias about X, Y, Z only (no axes)")
+        J = dct.get("inertia", 0.0)
+        J = (J, J, J) if isinstance(J, (int, float)) else tuple(J)
+        mm = float(dct.get("mass", 0.0))
+        if mm or any(J):
+            masses.append([tags[n], mm, mm, mm, *map(float, J)])
+    fix = []
+    for n, k in (structure.get("supports") or {}).items():
+        fixed = _FIX3[k] if isinstance(k, str) else tuple(k)
+        if fixed:
+            fix.append([tags[n], *(1 if q in fixed else 0 for q in _DOF3)])
+    return dict(ndm=3, nodes=nodes, masses=masses, fix=fix, elements=elements,
+                solver=solver, n=int(n_eig))
+
+
+def _fixed3(structure):
+    return sum(len(_FIX3[k] if isinstance(k, str) else tuple(k))
+               for k in (structure.get("supports") or {}).values())
+
+
+@functools.lru_cache(maxsize=None)
+def _levels3(key, n_modes, levels, solver):
+    structure = json.loads(key)
+    if solver is None:
+        solver = "-fullGenLapack" if _fixed3(structure) < 6 else ""
+    models = []
+    for n in levels:
+        m = model3d(structure, n, n_modes, solver)
+        if solver == "-fullGenLapack":
+            m["n"] = 6 * len(m["nodes"]) - _fixed3(structure) - 1
+        models.append(m)
+    return [_split_rigid(ev, n_modes) for ev in _run(models)]
+
+
+def converged_frequencies3d(structure, n_modes=12, levels=(8, 16, 32, 64), solver=None):
+    """:func:`converged_frequencies` for a spatial (:mod:`mp_graph3d`) structure."""
+    key = json.dumps(structure, sort_keys=True)
+    return _richardson(_levels3(key, n_modes, tuple(levels), solver), levels)

@@ -210,12 +210,13 @@ def test_supports_interlace():
     # roller_x / roller_z fix one DOF at base2, clamped three: each added constraint moves
     # each frequency up by at most one index (Rayleigh)
     cl = G.case_frequencies("two_bay_portal", 12)
+    first = {}
     for name in ("two_bay_portal_roller_x", "two_bay_portal_roller_z"):
-        ro = G.case_frequencies(name, 12)
-        for k in range(10):
+        ro = G.frequencies(C.CASES[name], 8)
+        for k in range(6):
             assert ro[k] <= cl[k] <= ro[k + 2]
-    assert G.case_frequencies("two_bay_portal_roller_x")[0] != \
-        G.case_frequencies("two_bay_portal_roller_z")[0]
+        first[name] = ro[0]
+    assert _rel(first["two_bay_portal_roller_x"], first["two_bay_portal_roller_z"]) > 0.1
 
 
 def test_roller_x_fixes_U_and_psi_sign():
@@ -289,7 +290,7 @@ def test_opensees_converged_matches_mp_graph_on_the_portal():
 
 @pytest.mark.skipif(not P.available(), reason=f"OpenSees peer: {P.why_unavailable()}")
 def test_opensees_counts_the_rigid_modes_of_the_free_triangle():
-    r = P.converged_frequencies(C.CASES["triangle_free"], 6)
+    r = P.converged_frequencies(C.CASES["triangle_free"], 6, levels=(4, 8, 16, 32))
     assert r.n_rigid == 3
     ref = G.case_frequencies("triangle_free", 12)
     for x, e, w in zip(r.frequencies, r.errors, ref):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import mpmath as mp
+import pytest
 
 from tests.reference import graph_cases as C
 from tests.reference import mp_graph as G
@@ -129,3 +130,46 @@ def test_roll_90_swaps_EIy_and_EIz():
     f_same = S.frequencies(frame(1.0, 2.0, 0.0), 4)
     assert all(_rel(a, b) < 1e-24 for a, b in zip(f_roll, f_swap))
     assert max(_rel(a, b) for a, b in zip(f_roll, f_same)) > 1e-3
+
+
+def test_spatial_cases_rigid_counts():
+    from tests.reference import graph_cases
+    for name, s in graph_cases.SPATIAL_CASES.items():
+        if name != "tri_spacecraft_3d":                  # 24 DOFs: eigsy, still quick
+            assert S.case_rigid_modes(name) == s["rigid"], name
+    assert S.case_rigid_modes("tri_spacecraft_3d") == 6
+
+
+def test_portal_3d_contains_the_planar_portal():
+    f3 = S.case_frequencies("portal_3d", 8)            # 44.1 .. 402.06: three in-plane
+    f2 = G.case_frequencies("two_bay_portal", 12)
+    inplane = [w for w in f2 if w <= f3[-1] * (1 + mp.mpf("1e-20"))]
+    assert len(inplane) >= 3
+    for w in inplane:
+        assert min(_rel(x, w) for x in f3) < 1e-24
+
+
+# ----------------------------------------------------------------------- OpenSees 3-D
+from tests.reference import opensees_peer as P  # noqa: E402
+
+
+@pytest.mark.skipif(not P.available(), reason=f"OpenSees peer: {P.why_unavailable()}")
+def test_opensees_3d_matches_on_the_tripod():
+    # roll, anisotropic sections, torsion, point masses, anisotropic (axis-aligned) inertia
+    ref = S.case_frequencies("tripod", 6)
+    r = P.converged_frequencies3d(C.SPATIAL_CASES["tripod"], 6)
+    assert r.n_rigid == 0
+    for x, e, w in zip(r.frequencies, r.errors, ref):
+        assert abs(x - float(w)) <= 2 * e + 1e-10 * float(w), (x, e, w)
+        assert e < 1e-5 * float(w)
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not P.available(), reason=f"OpenSees peer: {P.why_unavailable()}")
+@pytest.mark.parametrize("name", sorted(C.SPATIAL_CASES))
+def test_opensees_3d_matches_on_every_spatial_case(name):
+    ref = S.case_frequencies(name, 12)
+    r = P.converged_frequencies3d(C.SPATIAL_CASES[name], 12)
+    assert r.n_rigid == C.SPATIAL_CASES[name]["rigid"]
+    for x, e, w in zip(r.frequencies, r.errors, ref):
+        assert abs(x - float(w)) <= 2 * e + 1e-10 * float(w), (name, x, e, w)
