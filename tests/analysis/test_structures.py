@@ -140,3 +140,43 @@ def test_node_frf_against_the_40_digit_dynamic_stiffness(name, inp, out):
             ref = mp.lu_solve(K, e)[o]
         assert abs(hk.real - float(ref)) <= 1e-11 * abs(float(ref)) + 1e-300, (w, hk, ref)
         assert hk.imag == 0.0
+
+
+def spatial_structure_of(name):
+    """The flexdyn spatial structure for ``graph_cases.SPATIAL_CASES[name]``."""
+    case = gc.spatial_case(name)
+    members = []
+    for a, b, d, L, EA, GJ, EIy, EIz, rho, rip, roll in case["members"]:
+        members.append({"from": a, "to": b, "direction": [float(x) for x in d],
+                        "roll_deg": float(roll),
+                        "elements": [{"type": "beam", "length": float(L), "EI": float(EIy),
+                                      "EI_z": float(EIz), "EA": float(EA), "GJ": float(GJ),
+                                      "mass_per_length": float(rho),
+                                      "polar_inertia_per_length": float(rip)}]})
+    nodes = {}
+    for n, dd in case["nodes"].items():
+        spec = {}
+        if "mass" in dd:
+            spec["mass"] = float(dd["mass"])
+        if "inertia" in dd:
+            J = dd["inertia"]
+            spec["inertia"] = [float(x) for x in J] if isinstance(J, (tuple, list)) else float(J)
+        nodes[n] = spec
+    return structure_from_dict({"name": name, "state": "spatial", "nodes": nodes,
+                                "members": members, "supports": case["supports"]})
+
+
+@pytest.mark.parametrize("name", sorted(gc.SPATIAL_CASES))
+def test_spatial_enclosures_contain_the_40_digit_reference(name):
+    """Space frames (skew member with roll, a tripod with anisotropic inertia, the portal
+    and the spacecraft in space) against ``tests/reference/mp_graph3d.py``."""
+    from tests.reference import mp_graph3d
+
+    s = spatial_structure_of(name)
+    f = natural_frequencies(s, count=N)
+    case = gc.spatial_case(name)
+    ref = mp_graph3d.frequencies(case, N)
+    assert f.rigid_body_modes == mp_graph3d.rigid_modes(case) == case["rigid"]
+    for k, r in enumerate(ref):
+        assert mp.mpf(f.lower[k]) <= r <= mp.mpf(f.upper[k]), (k, f.lower[k], r, f.upper[k])
+    np.testing.assert_allclose(f.omega, [float(r) for r in ref], rtol=1e-12)
