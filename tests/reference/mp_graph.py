@@ -14,7 +14,8 @@ Conventions
 * Global axes X (right) and Z (up). Node DOFs ``(U, W, psi)``: translations along X and Z
   and the rotation ``psi``, positive from +X toward +Z (counterclockwise in a drawing with
   X right and Z up).
-* A member ``(a, b, theta, L, EA, EI, rhoA)`` runs from node ``a`` to node ``b`` along the
+* A member ``(a, b, theta, L, EA, EI, rhoA)`` (or ``(a, b, theta, [(L, EA, EI, rhoA), ...])``
+  for several elements end to end, see :func:`expand_segments`) runs from ``a`` to ``b`` along the
   axis ``e_x = (cos theta, sin theta)`` in (X, Z); node b sits at ``a + L e_x``. Its local
   transverse axis is ``e_z = (-sin theta, cos theta)`` (``e_x`` turned by +90 degrees), so
   the local slope ``dw/dx`` is a rotation from ``e_x`` toward ``e_z``: the same sense as
@@ -238,6 +239,7 @@ def _dir_cached(theta_deg, prec):
 
 def positions(structure, tol=1e-9):
     """Node coordinates ``{name: (X, Z)}`` (floats) implied by the members; checks loops close."""
+    structure = expand_segments(structure)
     nodes = list(structure["nodes"])
     origin = structure.get("origin")
     adj = {n: [] for n in nodes}
@@ -268,7 +270,38 @@ def positions(structure, tol=1e-9):
 
 
 # ---------------------------------------------------------------------------- assembly
+def expand_segments(structure):
+    """The structure with every multi-element member split at internal free nodes.
+
+    A member may be ``(a, b, theta, [(L, EA, EI, rhoA), ...])``: a straight member made of
+    several elements end to end (its length is their sum); it becomes single-element members
+    through new massless free nodes ``"a->b#1"``, ``"a->b#2"``, ... (the same exact
+    dynamics: the internal nodes are ordinary rigid joints). Other members are kept.
+    """
+    if all(not isinstance(m[3], (list, tuple)) for m in structure["members"]):
+        return structure
+    nodes = dict(structure["nodes"])
+    members = []
+    for m in structure["members"]:
+        if not isinstance(m[3], (list, tuple)):
+            members.append(tuple(m))
+            continue
+        a, b, th, segs = m[0], m[1], m[2], list(m[3])
+        names = [a] + [f"{a}->{b}#{i}" for i in range(1, len(segs))] + [b]
+        for nm in names[1:-1]:
+            nodes[nm] = {}
+        for (L, EA, EI, rhoA), p, q in zip(segs, names, names[1:]):
+            members.append((p, q, th, L, EA, EI, rhoA))
+    out = dict(structure)
+    out["nodes"], out["members"] = nodes, members
+    return out
+
+
 def _freeze(structure):
+    structure = expand_segments(structure)
+    unknown = set(structure.get("supports") or {}) - set(structure["nodes"])
+    if unknown:
+        raise ValueError(f"supports at unknown nodes {sorted(unknown)}")
     nodes = tuple((n, float(d.get("mass", 0.0)), float(d.get("inertia", 0.0)))
                   for n, d in structure["nodes"].items())
     members = tuple((m[0], m[1]) + tuple(float(v) for v in m[2:7]) for m in structure["members"])

@@ -151,8 +151,27 @@ def _positions(structure):
     return pos
 
 
+def _expand(structure):
+    # multi-element members (a, b, theta, [(L, EA, EI, rhoA), ...]) -> single-element members
+    # through new free nodes (the same data transform as mp_graph.expand_segments)
+    if all(not isinstance(m[3], (list, tuple)) for m in structure["members"]):
+        return structure
+    nodes, members = dict(structure["nodes"]), []
+    for m in structure["members"]:
+        if not isinstance(m[3], (list, tuple)):
+            members.append(tuple(m))
+            continue
+        a, b, th, segs = m[0], m[1], m[2], list(m[3])
+        names = [a] + [f"{a}->{b}#{i}" for i in range(1, len(segs))] + [b]
+        for nm in names[1:-1]:
+            nodes[nm] = {}
+        members += [(p, q, th, *sg) for sg, p, q in zip(segs, names, names[1:])]
+    return dict(structure, nodes=nodes, members=members)
+
+
 def model(structure, per_member, n_eig, solver=None):
     """The OpenSees model (JSON-able dict) of ``structure`` with ``per_member`` elements each."""
+    structure = _expand(structure)
     pos = _positions(structure)
     tags = {name: i + 1 for i, name in enumerate(structure["nodes"])}
     nodes = [[tags[n], float(pos[n][0]), float(pos[n][1])] for n in structure["nodes"]]

@@ -179,6 +179,18 @@ def test_direction_of_a_straight_chain_does_not_matter():
     assert all(_rel(x, y) < 1e-24 for x, y in zip(a, b))
 
 
+def test_a_member_of_several_elements():
+    # the straight chain as ONE member of three elements equals the three-member chain
+    one = dict(nodes={"n0": {}, "n3": {}},
+               members=[("n0", "n3", 0, [p for p in C._CHAIN_PROPS])],
+               supports={"n0": "clamped"})
+    assert G.positions(one)["n3"] == pytest.approx((1.2, 0.0))
+    assert all(_rel(x, y) < 1e-24 for x, y in
+               zip(G.frequencies(one, 12), G.case_frequencies("straight_chain", 12)))
+    with pytest.raises(ValueError, match="unknown nodes"):
+        G.frequencies(dict(one, supports={"nx": "clamped"}), 2)
+
+
 def test_splitting_a_member_changes_nothing():
     s = C.case("l_frame")
     a, b, th, L, EA, EI, rhoA = s["members"][0]
