@@ -164,16 +164,11 @@ def _frf_section(chain, k, job, res, od, written, report):
         top = res.omega[-1] if res is not None and res.omega.size else 1000.0
         bottom = res.omega[0] if res is not None and res.omega.size else 1.0
         omega = np.geomspace(bottom / 10.0, top * 1.5, 4000)
-    if _is_structure(chain):
-        from flexdyn.analysis.structure import node_response
-
-        if "input" not in job or "output" not in job:
-            raise ModelError("a structure's frf job needs input and output (NODE:DOF)",
-                             source=chain.source, item=f"analyses.frf[{k - 1}]")
-        frf = node_response(chain, input=job["input"], output=job["output"], omega=omega)
-    else:
-        frf = frequency_response(chain, input=job.get("input", "right:V"),
-                                 output=job.get("output", "right:w"), omega=omega)
+    if _is_structure(chain) and ("input" not in job or "output" not in job):
+        raise ModelError("a structure's frf job needs input and output (NODE:DOF)",
+                         source=chain.source, item=f"analyses.frf[{k - 1}]")
+    frf = frequency_response(chain, input=job.get("input", "right:V"),
+                             output=job.get("output", "right:w"), omega=omega)
     tag = f"frf{k}"
     written.append(od.write_text(f"{tag}.csv", frf.to_csv()))
     written.append(od.write_json(f"{tag}.json", {**frf.describe(), **frf.to_dict()}))

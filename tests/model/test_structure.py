@@ -25,6 +25,14 @@ from flexdyn.model.structure import Member, Node, Structure
 from flexdyn.model.structure_file import structure_from_dict
 
 
+@pytest.fixture(autouse=True)
+def _thirty_digits():
+    """The closed forms below are solved with 30 digits (restored afterwards: the mpmath
+    precision is global and other tests' references set their own)."""
+    with mp.workdps(30):
+        yield
+
+
 def beam(L, **kw):
     p = dict(EI=1.0, EA=100.0, mass_per_length=1.0)
     p.update(kw)
@@ -99,7 +107,6 @@ def test_pinned_and_roller_supports_give_the_simply_supported_beam():
     assert st2.rigid_body_modes() == 1
     f2 = natural_frequencies(st2, count=3)
     # pinned-free bending: tan(x) = tanh(x) (x = 3.9266, 7.0686, ...), fixed-fixed rod k pi
-    mp.mp.dps = 30
     xs = [float(mp.findroot(lambda x: mp.sin(x) * mp.cosh(x) - mp.cos(x) * mp.sinh(x), g))
           for g in (3.93, 7.07, 10.21, 13.35)]
     ref2 = np.sort([x**2 * math.sqrt(EI / rho) / L**2 for x in xs] +
@@ -117,7 +124,6 @@ def test_node_spring_gives_the_cantilever_with_a_tip_spring():
                                                         mass_per_length=rho),))],
                    supports={"root": "clamped"})
     kap = k * L**3 / EI
-    mp.mp.dps = 30
     eq = lambda x: 1 + mp.cos(x) * mp.cosh(x) - kap / x**3 * (  # noqa: E731
         mp.cos(x) * mp.sinh(x) - mp.sin(x) * mp.cosh(x))
     xs = _roots(eq, [2.3, 4.8, 7.9])
@@ -142,7 +148,6 @@ def test_anisotropic_node_inertia_in_a_spatial_structure():
     st = Structure(nodes=[Node("root"), Node("tip", inertia=(Jx, 0.2, 0.3), inertia_axes=axes)],
                    members=[Member("root", "tip", (shaft,), direction=(1, 0, 0))],
                    supports={"root": "clamped"}, state="spatial")
-    mp.mp.dps = 30
     a = math.sqrt(rp / GJ)
     # first root of GJ a cos(a w L) = Jx w sin(a w L), with a w L in (0, pi / 2)
     w1 = float(mp.findroot(lambda w: GJ * a * mp.cos(a * w * L) - Jx * w * mp.sin(a * w * L),
@@ -234,7 +239,6 @@ def test_anisotropic_point_mass_in_a_spatial_chain():
                           "inertia_axes": [[1, 0, 0], [0, 0.6, 0.8], [0, -0.8, 0.6]]}]}
     ch = chain_from_dict(spec)
     a = math.sqrt(rp / GJ)
-    mp.mp.dps = 30
     w1 = float(mp.findroot(lambda w: GJ * a * mp.cos(a * w * L) - Jx * w * mp.sin(a * w * L),
                            (0.1 / (a * L), 1.5 / (a * L)), solver="anderson"))
     f = natural_frequencies(ch, omega_max=w1 * 1.5)

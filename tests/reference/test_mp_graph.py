@@ -21,6 +21,15 @@ from tests.reference import opensees_peer as P
 mp.mp.dps = 40
 
 
+
+@pytest.fixture(autouse=True)
+def _forty_digits():
+    """Every test at the module's 40 digits, whatever precision another test module left
+    behind (mpmath's precision is global)."""
+    with mp.workdps(40):
+        yield
+
+
 def _one(theta=30.0, L=1.0, EA=100.0, EI=1.0, rhoA=1.0, supports=None):
     return dict(nodes={"a": {}, "b": {}}, members=[("a", "b", theta, L, EA, EI, rhoA)],
                 supports={"a": "clamped"} if supports is None else supports)

@@ -12,6 +12,14 @@ from tests.reference import mp_graph3d as S
 mp.mp.dps = 40
 
 
+
+@pytest.fixture(autouse=True)
+def _forty_digits():
+    """Every test at 40 digits, whatever precision another test module left behind."""
+    with mp.workdps(40):
+        yield
+
+
 def _rel(a, b):
     return abs(a - b) / abs(b)
 

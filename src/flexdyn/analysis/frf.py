@@ -181,7 +181,16 @@ def frequency_response(chain, *, input: str | tuple, output: str | tuple,
     Returns
     -------
     FrequencyResponse
+
+    A :class:`~flexdyn.model.structure.Structure` takes ``"NODE:DOF"`` ports instead
+    (:func:`flexdyn.analysis.structure.node_response`).
     """
+    from flexdyn.model.structure import Structure
+
+    if isinstance(chain, Structure):
+        from flexdyn.analysis.structure import node_response
+
+        return node_response(chain, input=input, output=output, omega=omega, s=s)
     K = chain.kind
     inputs = K.forces
     outputs = K.public_names

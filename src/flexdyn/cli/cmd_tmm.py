@@ -160,12 +160,7 @@ def _frf(args):
     _check_plot(args.plot)
     omega = omega_grid(args.omega, log=args.log)
     chain = _load(args.model)
-    if _is_structure(chain):
-        from flexdyn.analysis.structure import node_response
-
-        res = node_response(chain, input=args.input, output=args.output, omega=omega)
-    else:
-        res = frequency_response(chain, input=args.input, output=args.output, omega=omega)
+    res = frequency_response(chain, input=args.input, output=args.output, omega=omega)
     bad = ~np.isfinite(res.response)
     if bad.any():
         from flexdyn.errors import NumericalError
