@@ -272,3 +272,21 @@ def test_closed_loop_eigenvalues_with_a_controlled_joint_at_a_node():
         assert abs(complex(R._ref(r))) < 1e-6 * abs(complex(R._ref(r * (1 + 1e-6))))
         assert abs(r - v) <= 1e-9 * abs(v), (v, r)
     assert round(R._reference_count(R.REGION)) == ev.winding_number == len(ev.values)
+
+
+def test_planar_bending_path_with_point_elements_matches_the_chain():
+    """A planar_bending chain with a mass, a hinge and a ground spring: as a structure the
+    mass sits on a node, the hinge and the spring inside members; the chain form's
+    frequencies to 1e-14."""
+    from flexdyn.model import GroundSpring, Hinge
+
+    b1 = Beam(length=0.5, EI=2.0, mass_per_length=1.0)
+    b2 = Beam(length=0.7, EI=1.0, mass_per_length=0.8)
+    ch = Chain([b1, PointMass(mass=0.3, inertia=0.01), b2, Hinge(k_rot=5.0), b1,
+                GroundSpring(k=40.0)], left="clamped", right="free")
+    st = Structure(nodes=[Node("0"), Node("m", mass=0.3, inertia=0.01), Node("tip")],
+                   members=[Member("0", "m", (b1,)),
+                            Member("m", "tip", (b2, Hinge(k_rot=5.0), b1, GroundSpring(k=40.0)))],
+                   supports={"0": "clamped"}, state="planar_bending")
+    f1, f2 = natural_frequencies(ch, count=10), natural_frequencies(st, count=10)
+    np.testing.assert_allclose(f2.omega, f1.omega, rtol=1e-14)
