@@ -290,3 +290,27 @@ def test_planar_bending_path_with_point_elements_matches_the_chain():
                    supports={"0": "clamped"}, state="planar_bending")
     f1, f2 = natural_frequencies(ch, count=10), natural_frequencies(st, count=10)
     np.testing.assert_allclose(f2.omega, f1.omega, rtol=1e-14)
+
+
+def test_rigid_member_and_pinned_connection_match_the_chain():
+    """A member that is only a rigid body (its end node carried rigidly by the other end's
+    coordinates) and a member starting with a pin (a pinned connection at its node)."""
+    from flexdyn.model import Pin, RigidBody
+
+    def b(L):
+        return beam(L)
+    rb = RigidBody(mass=0.5, inertia_cg=0.02, length=0.3, cg=0.1)
+    ch = Chain([b(0.6), rb, b(0.5)], left="clamped", right="free", state="planar_frame")
+    st = Structure(nodes=[Node("a"), Node("b"), Node("c"), Node("d")],
+                   members=[Member("a", "b", (b(0.6),)), Member("b", "c", (rb,)),
+                            Member("c", "d", (b(0.5),))], supports={"a": "clamped"})
+    np.testing.assert_allclose(natural_frequencies(st, count=8).omega,
+                               natural_frequencies(ch, count=8).omega, rtol=1e-14)
+    ch = Chain([b(0.6), Pin(), b(0.5), PointMass(mass=0.2)], left="clamped", right="free",
+               state="planar_frame")
+    st = Structure(nodes=[Node("a"), Node("b"), Node("c", mass=0.2)],
+                   members=[Member("a", "b", (b(0.6),)), Member("b", "c", (Pin(), b(0.5)))],
+                   supports={"a": "clamped"})
+    f1, f2 = natural_frequencies(ch, count=8), natural_frequencies(st, count=8)
+    assert f1.rigid_body_modes == f2.rigid_body_modes == 1
+    np.testing.assert_allclose(f2.omega, f1.omega, rtol=1e-14)
