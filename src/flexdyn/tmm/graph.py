@@ -46,7 +46,7 @@ import numpy as np
 from flexdyn.errors import ModelError
 from flexdyn.tmm.kinds import Kind
 from flexdyn.tmm.laplace import Laplace
-from flexdyn.tmm.program import SPLITS, Program, _bands, _by_band, _edge, computational
+from flexdyn.tmm.program import SPLITS, Program, _bands, _edge, computational
 from flexdyn.tmm.sweep import SweepState
 
 __all__ = ["Link", "GraphProgram"]
@@ -83,6 +83,16 @@ class _Step:
     new: bool           # the end node appears here
     finished: tuple     # nodes all of whose links have been swept after this step
     fresh: bool = False  # the start node appears here (a new front)
+
+
+def _by_band(lap, fn):
+    """Apply ``fn(sub_lap, s2max, index)`` per frequency band (factor four in ``|s|^2``) of
+    ``lap``: every link takes its computational form for the band."""
+    s2abs = np.abs(lap.s2) if lap.n else np.zeros(0)
+    bands = _bands(s2abs)
+    for b in sorted(set(bands.tolist())):
+        idx = np.flatnonzero(bands == b)
+        fn(lap.take(idx), _edge(int(b)), idx)
 
 
 def _fresh(st):
@@ -560,7 +570,7 @@ class GraphProgram:
                 out[idx[j]] = st.count
                 bad[j] = ~np.isfinite(st.logdet)
 
-        _by_band(self, lap, band)
+        _by_band(lap, band)
         if certify:
             return (out, ok, rat) if ratio else (out, ok)
         return out
@@ -589,7 +599,7 @@ class GraphProgram:
         if s2max is not None:
             band(lap, _edge(int(_bands(np.array([float(s2max)]))[0])), np.arange(lap.n))
         else:
-            _by_band(self, lap, band)
+            _by_band(lap, band)
         return ph, la
 
     def real_characteristic(self, omega):
