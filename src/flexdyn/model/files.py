@@ -74,7 +74,7 @@ def element_from_spec(spec) -> E.Element:
                            inertia=tuple(spec.inertia) if isinstance(spec.inertia, list)
                            else spec.inertia,
                            inertia_axes=tuple(tuple(r) for r in spec.inertia_axes)
-                           if spec.inertia_axes else None)
+                           if getattr(spec, "inertia_axes", None) else None)
     if t == "rigid_body":
         return E.RigidBody(mass=spec.mass, inertia_cg=spec.inertia_cg, length=spec.length,
                            cg=spec.cg)
