@@ -563,6 +563,19 @@ class Uniform(Op):
         if self.rigid:
             P = self.rigid_point(lap)
             state.member_partial(D, self.elastic, J0, P, E=E, J0_ok=ok, pole_det=pole)
+        elif state.at_free_start() and self.phase(lap) <= 1.5:
+            # from a free end the condensed stiffness D_bb - D_ba D_aa^-1 D_ab cancels
+            # (an axial EA / L against the member's inertia); the Riccati step from K = 0,
+            # T_fu T_uu^-1 of the exact transfer matrix, has no cancellation. The pivot
+            # (D_aa) and J0 are the stiffness form's. Below a phase of 1.5 T_uu is far from
+            # singular (the free end's first pole is at a phase of 1.875) and T has no
+            # growth to lose digits to.
+            d = state.d
+            Daa, EDaa = D[:, :d, :d], (E[:, :d, :d] if bound else None)
+            out = self.elastic_transfer(lap, bound=bound)
+            T, ET = out if bound else (out, None)
+            state.add_count(J0, ok)
+            state.member_transfer(T, Daa, ET=ET, EDaa=EDaa, pole_det=pole)
         else:
             state.member(D, J0, pole_det=pole, E=E, J0_ok=ok)
 

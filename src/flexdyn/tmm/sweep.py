@@ -593,6 +593,15 @@ class SweepState:
         Gn[:, nk:] = np.eye(d)
         self.G = Gn
 
+    def at_free_start(self) -> bool:
+        """Nothing swept yet from a free end: the state is the end's displacements
+        (``G = I``) with zero stiffness and no loads or eliminations kept."""
+        d = self.d
+        return (self.nk == 0 and self.ops is None and self.r is None
+                and self.G.shape == (d, d) and np.array_equal(self.G, np.eye(d))
+                and not np.any(self.K) and self.logdet is not None
+                and not np.any(self.logdet))
+
     def try_full(self) -> bool:
         """Express the state in the station's displacements (``G = I``) if it can be:
         no kept or extra coordinates and ``G`` square and invertible (after rigid maps)."""
