@@ -108,6 +108,16 @@ class _Errors:
     ``fwd`` (absolute values at every step: cheap, but pessimistic through long chains)
     screens the intermediate pivots; when it cannot certify one, the exact pass is done
     and ``fwd`` is refreshed from it.
+
+    Refreshes. Every :attr:`REFRESH` steps ``fwd`` is tightened by a backward pass that
+    stops at an earlier refresh ``c`` and adds that refresh's bound ``X_c`` carried
+    through the exact product since (``|A_n ... A_{c+1}| X_c |B_{c+1} ... B_n|``, valid
+    because ``|L dK_c R| <= |L| |dK_c| |R|``). Refresh ``r`` goes back to refresh
+    ``r - lowbit(r)`` (a Fenwick tree): a pass costs ``O(lowbit(r))`` windows, all
+    refreshes of a sweep ``O(n log n)`` instead of ``O(n^2)``, and the absolute values on
+    the way from the start to any step are taken at most ``log2`` of the number of
+    refreshes times. Pivots the screen cannot certify, and the final one, still get the
+    full backward pass.
     """
 
     REFRESH = 16
@@ -116,6 +126,8 @@ class _Errors:
         self.steps = [[None, None, np.zeros((n, nq, nq))]]
         self.fwd = np.zeros((n, nq, nq))
         self.since = 0
+        #: bounds at refreshes: ``marks[r] = (step index, bound)`` (``marks[0]``: start)
+        self.marks = [(0, None)]
 
     def step(self, A, B, e):
         """``K_new = A K B`` (+ a new local error ``e``); ``A``/``B`` may be 2-D or batched."""
@@ -130,12 +142,20 @@ class _Errors:
         """A local error with no change of coordinates."""
         self.steps[-1][2] = self.steps[-1][2] + e
         self.fwd = self.fwd + e
+        last, X = self.marks[-1]
+        if X is not None and last == len(self.steps) - 1:
+            self.marks[-1] = (last, X + e)      # the mark covers the step's whole error
 
-    def exact(self, C=None, D=None):
-        """Bound of ``C dK D`` (of ``dK`` without ``C``, ``D``) by the backward pass."""
+    def exact(self, C=None, D=None, *, stop=0, X=None):
+        """Bound of ``C dK D`` (of ``dK`` without ``C``, ``D``) by the backward pass (to
+        step ``stop``, whose error is bounded by ``X``; ``X = None``: to the start)."""
         L, R = C, D
         total = None
-        for A, B, e in reversed(self.steps):
+        for j in range(len(self.steps) - 1, -1, -1):
+            A, B, e = self.steps[j]
+            if X is not None and j == stop:
+                term = X if L is None else np.abs(L) @ X @ np.abs(R)
+                return term if total is None else total + term
             term = e if L is None else np.abs(L) @ e @ np.abs(R)
             total = term if total is None else total + term
             if A is None:
@@ -144,9 +164,22 @@ class _Errors:
             R = B if R is None else B @ R
         return total
 
-    def refresh(self):
-        self.fwd = np.minimum(self.fwd, self.exact())
+    def refresh(self, full=False, bound=None):
+        """Tighten ``fwd`` (``full``: by the whole backward pass, or by its result
+        ``bound`` when already computed) and record it as a mark."""
+        r = len(self.marks)
+        if bound is None:
+            stop, X = (0, None) if full else self.marks[r - (r & -r)]
+            bound = self.exact(stop=stop, X=X)
+        self.fwd = np.minimum(self.fwd, bound)
+        self.marks.append((len(self.steps) - 1, self.fwd))
         self.since = 0
+
+    def window(self, C=None, D=None):
+        """Bound of ``C dK D`` by the backward pass to the last mark (its bound carried
+        through the exact product since): between the screen and the exact pass."""
+        stop, X = self.marks[-1]
+        return self.exact(C, D, stop=stop, X=X)
 
     def bound(self, C=None, D=None):
         """The exact bound (see :meth:`exact`)."""
@@ -161,6 +194,7 @@ class _Errors:
         new.steps = [list(t) for t in self.steps]
         new.fwd = self.fwd
         new.since = self.since
+        new.marks = list(self.marks)
         return new
 
 
@@ -278,16 +312,30 @@ class SweepState:
 
     def _account_screened(self, P, C, D, local):
         """Account for a pivot ``P = C K D + (local)``: its bound from the running screen
-        if that certifies it, else from the exact backward pass."""
+        if that certifies it, else from the backward pass to the last refresh, else from
+        the exact backward pass (each a valid bound; the first that certifies is used)."""
         if self.count is None:
             self._account(P, self.err.screen(C, D) + local)
             return
         EP = self.err.screen(C, D) + local
         neg, ok, r = inertia_certain(P, EP, ratio=True)
         if not np.all(ok):
-            EP = self.err.exact(C, D) + local
-            self.err.refresh()
-        self._account(P, EP)
+            EP = np.minimum(EP, self.err.window(C, D) + local)
+            neg, ok, r = inertia_certain(P, EP, ratio=True)
+        if not np.all(ok):
+            ident = C is None or (np.ndim(C) == 2 and C.shape[0] == C.shape[1] and
+                                  np.array_equal(C, np.eye(C.shape[0])) and
+                                  np.array_equal(D, C))
+            full = self.err.exact()
+            EP = np.minimum(EP, (full if ident else self.err.exact(C, D)) + local)
+            self.err.refresh(full=True, bound=full)
+            neg, ok, r = inertia_certain(P, EP, ratio=True)
+        self.count = self.count + neg
+        self.certain = self.certain & ok
+        self.ratio = np.maximum(self.ratio, r)
+        ph, la = logabs_det(P)
+        self.logdet = self.logdet + la
+        self.phase = self.phase * ph
 
     def _pivot(self, P):
         """Account for the elimination of pivot block ``P`` (no bounds); return its inverse."""
