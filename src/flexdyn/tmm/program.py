@@ -31,11 +31,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 
 from flexdyn.tmm.bounds import gamma
+from flexdyn.tmm.groups import GroupTransfers
 from flexdyn.tmm.kinds import Kind, kind_of
 from flexdyn.tmm.laplace import Laplace
 from flexdyn.tmm.ops import Uniform, Op
@@ -74,7 +75,7 @@ class Program:
     def n_ops(self) -> int:
         return len(self.ops)
 
-    @property
+    @cached_property
     def damped(self) -> bool:
         return any(op.damped for op in self.ops)
 
@@ -210,7 +211,7 @@ class Group(Op):
     is_member = True
     splittable = False
 
-    @property
+    @cached_property
     def damped(self):
         return any(m.damped for m in self.members)
 
@@ -230,64 +231,34 @@ class Group(Op):
     def transfer_uf(self, lap, *, bound=False):
         """Transfer matrix of the elastic DOFs (product of the members'), every member
         and field evaluated at once (members stacked on a leading axis)."""
-        from flexdyn.tmm.fields import BendingField
-        from flexdyn.tmm.rod import rod_transfer
-        from flexdyn.tmm.uniform import chain_product, short_transfer
+        from flexdyn.tmm.groups import stacked_transfer
+        from flexdyn.tmm.uniform import chain_product
 
-        first = self.members[0]
-        el = first.elastic
-        pos = {i: k for k, i in enumerate(el)}
-        e = len(el)
-        m = len(self.members)
-        n = lap.n
-        L = np.array([mm.length for mm in self.members])[:, None]
-        dt = lap.dtype if not self.damped else complex
-        T = np.zeros((m, n, 2 * e, 2 * e), dtype=dt)
-        E = np.zeros((m, n, 2 * e, 2 * e)) if bound else None
-        for j, placed in enumerate(first.fields):
-            fs = [mm.fields[j].field for mm in self.members]
-            if isinstance(placed.field, BendingField):
-                EI = np.array([f.EI for f in fs])[:, None]
-                eta = np.array([f.eta for f in fs])[:, None]
-                fac = 1.0 + eta * lap.s[None, :] if np.any(eta) else 1.0
-                kGA = np.array([f.kGA for f in fs])[:, None]
-                kGAs = np.where(np.isfinite(kGA), kGA * fac, np.inf) if np.any(eta) else kGA
-                mass = np.array([f.rhoA for f in fs])[:, None] * lap.s2[None, :] + \
-                    np.array([f.c for f in fs])[:, None] * lap.s[None, :] \
-                    if any(f.c for f in fs) else \
-                    np.array([f.rhoA for f in fs])[:, None] * lap.s2[None, :]
-                rot = np.array([f.rhoI for f in fs])[:, None] * lap.s2[None, :]
-                out = short_transfer(EI=EI * fac, kGA=kGAs, mass_term=mass, rhoI_s2=rot,
-                                     length=L, bound=bound)
-            else:
-                EA = np.array([f.EA for f in fs])[:, None]
-                eta = np.array([f.eta for f in fs])[:, None]
-                fac = 1.0 + eta * lap.s[None, :] if np.any(eta) else 1.0
-                mass = np.array([f.rho for f in fs])[:, None] * lap.s2[None, :]
-                if any(f.c for f in fs):
-                    mass = mass + np.array([f.c for f in fs])[:, None] * lap.s[None, :]
-                out = rod_transfer(EA=EA * fac, mass_term=mass, length=L, bound=bound)
-            Tb, Eb = out if bound else (out, None)
-            idx = [pos[i] for i in placed.dofs] + [e + pos[i] for i in placed.dofs]
-            S = placed.signs()
-            r, c = np.ix_(idx, idx)
-            T[:, :, r, c] = Tb * S[:, None] * S[None, :]
-            if bound:
-                E[:, :, r, c] = Eb
-        return chain_product(T, E) if bound else chain_product(T)
+        out = stacked_transfer([self], lap, bound=bound)
+        return chain_product(*out) if bound else chain_product(out)
 
-    def apply(self, state, lap):
+    def apply(self, state, lap, transfer=None):
+        """Add the group to the sweep; ``transfer``: its ``(T, E)`` when computed ahead
+        (:class:`flexdyn.tmm.groups.GroupTransfers`)."""
         bound = state.bounded
         first = self.members[0]
         if not first.rigid and state.try_full():
             from flexdyn.tmm.uniform import daa_from_uf
 
-            out = self.transfer_uf(lap, bound=bound)
-            T, ET = out if bound else (out, None)
+            if transfer is None:
+                out = self.transfer_uf(lap, bound=bound)
+                T, ET = out if bound else (out, None)
+            else:
+                T, ET = transfer
             Daa, EDaa = daa_from_uf(T, ET)
             state.member_transfer(T, Daa, ET=ET, EDaa=EDaa)
             return
-        out = self.stiffness(lap, bound=bound)
+        if transfer is not None:
+            from flexdyn.tmm.uniform import stiffness_from_uf
+
+            out = stiffness_from_uf(*transfer) if bound else stiffness_from_uf(transfer[0])
+        else:
+            out = self.stiffness(lap, bound=bound)
         D, E = out if bound else (out, None)
         J0 = np.zeros(lap.n, dtype=np.int64) if state.count is not None else None
         if first.rigid:
@@ -337,45 +308,85 @@ def computational(prog, s2max, level, keep=()):
 
     Returns ``(program, node_map)``; ``node_map[i]`` is the new node of old node ``i``
     for nodes in ``keep`` (and the stations), ``-1`` for nodes swallowed by a group.
+    Bands with the same decisions (:func:`form_plan`) get the same program object.
     """
+    entries, nmap = form_plan(prog, s2max, level, keep)
+    return _build(prog, entries, nmap)
+
+
+@lru_cache(maxsize=512)
+def form_plan(prog, s2max, level, keep=()):
+    """The decisions of :func:`computational`, hashable: ``(entries, node_map)`` with
+    entries ``("G", atoms)`` (a group), ``("O", atom)`` (an operation) and ``("C", atom,
+    pieces)`` (a member cut into equal pieces); an atom ``(i, p)`` is operation ``i``, or
+    for ``p > 1`` one of its ``p`` equal (Timoshenko) pieces."""
     lap = _lap_for(s2max) if s2max > 0 else None
     keep = set(keep)
-    new, nmap = [], np.full(prog.n_ops + 1, -1, dtype=int)
+    entries, nmap = [], np.full(prog.n_ops + 1, -1, dtype=int)
     nmap[0] = 0
-    run = []
+    run, atoms = [], []
 
     def flush():
         if run:
-            new.append(Group(members=tuple(run), length=float(sum(m.length for m in run))))
+            entries.append(("G", tuple(atoms)))
         run.clear()
+        atoms.clear()
 
     for i, op in enumerate(prog.ops):
         if i in keep:
             flush()
-        parts = [op]
+        parts, p = [op], 1
         if lap is not None and isinstance(op, Uniform) and op.splittable and \
                 _has_timoshenko(op) and op.phase(lap) > 1.0:
             # Timoshenko members are cut into short pieces (no local doubling: the sweep's
             # Riccati steps keep the rounding of many pieces small, and J0 = 0 per piece)
-            parts = [op.with_length(op.length / _short_pieces(op, lap))] * \
-                _short_pieces(op, lap)
+            p = _short_pieces(op, lap)
+            parts = [op.with_length(op.length / p)] * p
         for part in parts:
             if lap is not None and _is_short(part, lap):
                 if run and _groupable(run + [part], s2max):
                     run.append(part)
+                    atoms.append((i, p))
                     continue
                 flush()
                 if _groupable([part], s2max):
                     run.append(part)
+                    atoms.append((i, p))
                     continue
             flush()
             if level >= 2 and lap is not None and isinstance(part, Uniform) and part.splittable:
-                pieces = _pieces_below_poles(part, lap)
-                new.extend(part.with_length(part.length / pieces) for _ in range(pieces))
+                entries.append(("C", (i, p), _pieces_below_poles(part, lap)))
             else:
-                new.append(part)
-        nmap[i + 1] = len(new) + (1 if run else 0)
+                entries.append(("O", (i, p)))
+        nmap[i + 1] = len(entries) + (1 if run else 0)
     flush()
+    return tuple(entries), tuple(int(k) for k in nmap)
+
+
+@lru_cache(maxsize=512)
+def _build(prog, entries, nmap):
+    """The program of a plan (:func:`form_plan`)."""
+    pieces = {}
+
+    def atom(a):
+        i, p = a
+        if p == 1:
+            return prog.ops[i]
+        if a not in pieces:
+            pieces[a] = prog.ops[i].with_length(prog.ops[i].length / p)
+        return pieces[a]
+
+    new = []
+    for e in entries:
+        if e[0] == "G":
+            run = [atom(a) for a in e[1]]
+            new.append(Group(members=tuple(run), length=float(sum(m.length for m in run))))
+        elif e[0] == "O":
+            new.append(atom(e[1]))
+        else:
+            part, k = atom(e[1]), e[2]
+            new.extend(part.with_length(part.length / k) for _ in range(k))
+    nmap = np.array(nmap)
     nodes = tuple(int(nmap[k]) for k in prog.nodes)
     return prog.with_ops(new, nodes), nmap
 
@@ -432,11 +443,30 @@ def _split_for(prog, s2max, level, keep=()):
     to sit near its clamped-clamped frequency at the golden split is not near it there);
     2 that, and every long member in pieces below their first clamped-clamped frequency.
     """
-    split, m, smap = meeting_split(prog, SPLITS[min(level, 1)])
-    comp, cmap = computational(split, s2max, level, keep=tuple(sorted(
-        {m} | {int(smap[k]) for k in keep})))
+    split, m, smap = _meeting_split(prog, SPLITS[min(level, 1)])
+    comp, cmap = computational(split, s2max, level, keep=_kept(m, smap, keep))
     full = np.array([cmap[smap[k]] for k in range(prog.n_ops + 1)])
-    return comp, comp.mirrored(), int(cmap[m]), full
+    return comp, _mirror(comp), int(cmap[m]), full
+
+
+def _kept(m, smap, keep):
+    return tuple(sorted({m} | {int(smap[k]) for k in keep}))
+
+
+@lru_cache(maxsize=512)
+def _meeting_split(prog, fraction):
+    return meeting_split(prog, fraction)
+
+
+@lru_cache(maxsize=512)
+def _mirror(comp):
+    return comp.mirrored()
+
+
+def _plan_for(prog, s2max, level):
+    """The plan of :func:`_split_for`'s form (for merging bands)."""
+    split, m, smap = _meeting_split(prog, SPLITS[min(level, 1)])
+    return form_plan(split, s2max, level, _kept(m, smap, ()))
 
 
 # ------------------------------------------------------------------------------ sweeps
@@ -453,9 +483,15 @@ def sweep_to(prog, lap, *, stop=None, count=False, loads=None, nrhs=0, record=Fa
     state = SweepState(lap, prog.left, count=count, nrhs=nrhs, record=ops, kind=prog.kind,
                        bound=bound, poles=poles)
     states = []
+    ahead = GroupTransfers(prog.ops, lap, bound=bound, stop=stop) \
+        if lap.n and any(isinstance(op, Group) for op in prog.ops[:stop]) else None
     for k in range(0, stop + 1):
         if k > 0:
-            prog.ops[k - 1].apply(state, lap)
+            pre = ahead.get(k - 1) if ahead is not None else None
+            if pre is not None:
+                prog.ops[k - 1].apply(state, lap, transfer=pre)
+            else:
+                prog.ops[k - 1].apply(state, lap)
         state.mark(k)
         if record:
             states.append(state.copy())
@@ -548,13 +584,24 @@ def _meet(prog, lap, *, count, bound=False, level=0, s2max=None, poles=None):
     return total
 
 
-def _by_band(prog, lap, fn):
-    """Apply ``fn(sub_lap, s2max, index)`` per frequency band of ``lap``."""
+def _by_band(prog, lap, fn, level=0):
+    """Apply ``fn(sub_lap, s2max, index)`` per frequency band of ``lap``.
+
+    Bands whose computational forms are the same (:func:`form_plan`: the same decisions,
+    hence the same program object) are swept together. (A form with finer groups would
+    serve lower bands too -- its groups are short and without clamped-clamped frequencies
+    there -- but its extra steps cost the last digits of low modes.)
+    """
     s2abs = np.abs(lap.s2) if lap.n else np.zeros(0)
     bands = _bands(s2abs)
-    for b in np.unique(bands):
-        idx = np.flatnonzero(bands == b)
-        fn(lap.take(idx), _edge(int(b)), idx)
+    merged = {}             # plan -> [edge, [bands]]
+    for b in np.unique(bands)[::-1]:
+        edge = _edge(int(b))
+        merged.setdefault(_plan_for(prog, edge, level), [edge, []])[1].append(b)
+    for edge, bs in merged.values():
+        idx = np.flatnonzero(np.isin(bands, bs)) if len(bs) > 1 else \
+            np.flatnonzero(bands == bs[0])
+        fn(lap.take(idx), edge, idx)
 
 
 def count_below(prog, omega, *, certify=False, ratio=False, reevaluate=True):
@@ -597,15 +644,17 @@ def count_below(prog, omega, *, certify=False, ratio=False, reevaluate=True):
     def band(sub, s2max, idx):
         good = run(sub, s2max, idx)
         if certify:
-            # re-evaluate what is not certain in better-conditioned forms; keep the best
+            # re-evaluate what is not certain in better-conditioned forms (each point in
+            # its own band's); keep the best
             for level in ((1, 2) if reevaluate else ()):
-                redo = np.flatnonzero(~ok[idx])
+                redo = idx[~ok[idx]]
                 if not redo.size:
                     break
-                old = (out[idx[redo]].copy(), rat[idx[redo]].copy())
-                run(sub.take(redo), s2max, idx[redo], level=level)
-                worse = ~ok[idx[redo]] & (rat[idx[redo]] > old[1])
-                out[idx[redo][worse]], rat[idx[redo][worse]] = old[0][worse], old[1][worse]
+                old = (out[redo].copy(), rat[redo].copy())
+                _by_band(prog, lap.take(redo),
+                         lambda sub2, e2, i2: run(sub2, e2, redo[i2], level=level), level)
+                worse = ~ok[redo] & (rat[redo] > old[1])
+                out[redo[worse]], rat[redo[worse]] = old[0][worse], old[1][worse]
             return
         bad = ~good
         nudge = 1.0
@@ -665,7 +714,7 @@ def characteristic(prog, lap: Laplace, *, level=0):
         ph[idx] = st.phase
         la[idx] = st.logdet
 
-    _by_band(prog, lap, band)
+    _by_band(prog, lap, band, level)
     return ph, la
 
 
@@ -703,7 +752,7 @@ def entire_characteristic(prog, lap: Laplace, *, s2max: float | None = None, lev
     if s2max is not None:
         band(lap, _edge(int(_bands(np.array([float(s2max)]))[0])), np.arange(lap.n))
     else:
-        _by_band(prog, lap, band)
+        _by_band(prog, lap, band, level)
     return ph, la
 
 
