@@ -41,6 +41,10 @@ ILLINOIS_RTOL = 1e-11
 #: it ``omega^2`` would overflow); a count not reached there does not exist
 LUMPED_LIMIT = 1e150
 
+#: Illinois stops when fewer than this fraction of the brackets is still active (the
+#: count's k-section finishes them)
+ILLINOIS_TAIL = 0.2
+
 #: largest wave phase (rad) of a member for which double precision can certify counts
 PHASE_LIMIT = 1e11
 
@@ -178,6 +182,19 @@ def _low_bound(prog, r, certified):
         advice="check for extremely soft springs or extreme parameter ratios")
 
 
+#: points of the search for an upper bound evaluated together (a factor 2^(LADDER - 1):
+#: not much beyond what the search needs, whose forms at high frequencies are costly)
+LADDER = 4
+
+
+def _in_range(chain, omega) -> bool:
+    try:
+        _check_range(chain, omega)
+    except InputError:
+        return False
+    return True
+
+
 def _check_range(chain, omega):
     """Refuse frequencies whose member phases double precision cannot certify."""
     prog = chain.program
@@ -248,9 +265,17 @@ def natural_frequencies(chain, *, count: int | None = None, omega_max: float | N
     if count is not None:
         hi = max(2.0 * lo, prog.frequency_scale())
         lumped = not any(op.is_member for op in prog.ops)
+        ladder = {}
         while True:
             _check_range(chain, hi)
-            j_hi = int(fast(np.array([hi]))[0])
+            if hi not in ladder:
+                # the counts the doubling below can visit next (hi times powers of two),
+                # in one evaluation
+                pts = hi * 2.0 ** np.arange(LADDER)
+                while pts.size > 1 and not _in_range(chain, pts[-1]):
+                    pts = pts[:pts.size // 2]
+                ladder.update(zip(pts.tolist(), fast(pts).tolist()))
+            j_hi = int(ladder[hi])
             if j_hi >= r + count:
                 break
             if lumped and hi > LUMPED_LIMIT:
@@ -273,7 +298,7 @@ def natural_frequencies(chain, *, count: int | None = None, omega_max: float | N
     # two rounds of 8-section on the count (width / 81) make the value nearly linear in
     # each bracket, so that Illinois converges superlinearly from the start
     brackets = refine_by_count(fast, brackets, rtol=1e-3, max_rounds=2, points=SECTION)
-    brackets = illinois(value, brackets, rtol=ILLINOIS_RTOL)
+    brackets = illinois(value, brackets, rtol=ILLINOIS_RTOL, tail=ILLINOIS_TAIL)
     brackets = refine_by_count(fast, brackets, rtol=rtol, points=SECTION)
     brackets, widened = certify_brackets(certified, brackets, lo=lo, hi=hi, j_lo=r,
                                          j_hi=j_hi)

@@ -130,13 +130,18 @@ def bisect_by_count(count, lo: float, hi: float, *, rtol: float = 4e-15,
     return brackets, evals
 
 
-def illinois(value, brackets, *, rtol: float = 4e-15, max_iter: int = 80):
+def illinois(value, brackets, *, rtol: float = 4e-15, max_iter: int = 80,
+             tail: float = 0.0):
     """Refine isolated (multiplicity one) brackets by the Illinois method.
 
     ``value(x) -> (sign, log|f|)`` must change sign exactly once in each such bracket
     (the entire characteristic function does at a simple eigenvalue). Brackets whose ends
     do not show a sign change are returned unchanged (certification decides); others are
-    shrunk to ``rtol`` or until the function's rounding noise stops the iteration.
+    shrunk to ``rtol`` or until the function's rounding noise stops the iteration. With
+    ``tail > 0`` the iteration stops once at most that fraction of the brackets is still
+    active (the slow ones are left, narrowed as far as they got, to a later stage: one
+    batched evaluation per round serves every bracket, so a few slow ones cost as much
+    as all).
     """
     simple = [i for i, b in enumerate(brackets) if b.multiplicity == 1]
     if not simple:
@@ -152,7 +157,7 @@ def illinois(value, brackets, *, rtol: float = 4e-15, max_iter: int = 80):
     done = ~ok
     for _ in range(max_iter):
         act = ~done & ((b - a) > rtol * b)
-        if not np.any(act):
+        if not np.any(act) or np.count_nonzero(act) < tail * m:
             break
         i = np.flatnonzero(act)
         with np.errstate(over="ignore", invalid="ignore"):

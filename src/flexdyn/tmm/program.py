@@ -595,12 +595,13 @@ def _by_band(prog, lap, fn, level=0):
     s2abs = np.abs(lap.s2) if lap.n else np.zeros(0)
     bands = _bands(s2abs)
     merged = {}             # plan -> [edge, [bands]]
-    for b in np.unique(bands)[::-1]:
+    for b in sorted(set(bands.tolist()), reverse=True):   # (np.unique imports numpy.ma)
         edge = _edge(int(b))
         merged.setdefault(_plan_for(prog, edge, level), [edge, []])[1].append(b)
     for edge, bs in merged.values():
-        idx = np.flatnonzero(np.isin(bands, bs)) if len(bs) > 1 else \
-            np.flatnonzero(bands == bs[0])
+        idx = np.flatnonzero(bands == bs[0])
+        if len(bs) > 1:
+            idx = np.flatnonzero(np.any(bands[:, None] == np.array(bs)[None, :], axis=1))
         fn(lap.take(idx), edge, idx)
 
 

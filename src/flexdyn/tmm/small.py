@@ -9,6 +9,8 @@ Small batches fall back to ``numpy.matmul`` (lower Python overhead).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 __all__ = ["empty", "zeros", "mul", "cmul", "tr", "inv2", "det2", "neg_count_sym2",
@@ -29,7 +31,7 @@ def zeros(shape, dtype=float):
 
 
 def _batch(a):
-    return int(np.prod(a.shape[:-2])) if a.ndim > 2 else 1
+    return math.prod(a.shape[:-2])
 
 
 def mul(a, b):

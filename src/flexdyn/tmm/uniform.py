@@ -378,7 +378,7 @@ def timoshenko_dynamic_stiffness(*, EI, kGA, mass_term, rhoI_s2, length, count=F
             J0 = np.zeros(n, dtype=np.int64)
             Eo = np.zeros(mass_term.shape + (4, 4))
             ok = np.ones(n, dtype=bool)
-            for b in np.unique(bucket):
+            for b in sorted(set(bucket.tolist())):     # (np.unique imports numpy.ma)
                 idx = np.flatnonzero(bucket == b)
                 sub = lambda a: a[idx] if np.ndim(a) else a  # noqa: E731
                 out = timoshenko_dynamic_stiffness(EI=sub(EI), kGA=sub(kGA),
