@@ -9,8 +9,7 @@ index, with its type) and the field, e.g.::
 from __future__ import annotations
 
 from pathlib import Path
-
-from pydantic import ValidationError
+from types import SimpleNamespace
 
 from flexdyn.errors import ModelError
 from flexdyn.io.yamlio import load_yaml
@@ -18,7 +17,6 @@ from flexdyn.model import elements as E
 from flexdyn.model.chain import Chain
 from flexdyn.model.joints import Controller, Joint, rigid_pd_joint
 from flexdyn.model.parallel import Parallel
-from flexdyn.model.schema import ModelFile, validation_error_to_model_error
 from flexdyn.model.sections import Circle, Material, Rectangle, Tube, section_properties
 
 __all__ = ["load_model", "chain_from_dict", "element_from_spec"]
@@ -110,10 +108,22 @@ def chain_from_dict(data, *, source: str | None = None) -> Chain:
     if not isinstance(data, dict):
         raise ModelError(f"the model file must be a mapping (got {type(data).__name__})",
                          source=source)
-    try:
-        spec = ModelFile.model_validate(data)
-    except ValidationError as exc:
-        raise validation_error_to_model_error(exc, data, source=source) from None
+    from flexdyn.model.fastspec import fast_specs
+
+    fast = fast_specs(data)         # common files without pydantic (its import is slow)
+    if fast is not None:
+        name, state, left, right, specs, analyses = fast
+        spec = SimpleNamespace(name=name, state=state, elements=specs,
+                               boundary=SimpleNamespace(left=left, right=right))
+    else:
+        from pydantic import ValidationError
+
+        from flexdyn.model.schema import ModelFile, validation_error_to_model_error
+
+        try:
+            spec = ModelFile.model_validate(data)
+        except ValidationError as exc:
+            raise validation_error_to_model_error(exc, data, source=source) from None
     elements = []
     for i, es in enumerate(spec.elements):
         try:
@@ -124,7 +134,8 @@ def chain_from_dict(data, *, source: str | None = None) -> Chain:
     for i, el in enumerate(elements):
         if getattr(el, "design", None) and "rigid_pd" in el.design:
             elements[i] = rigid_pd_joint(elements, i, **el.design["rigid_pd"])
-    analyses = spec.analyses.model_dump(exclude_none=True) if spec.analyses else None
+    if fast is None:
+        analyses = spec.analyses.model_dump(exclude_none=True) if spec.analyses else None
     return Chain(elements=elements, left=spec.boundary.left, right=spec.boundary.right,
                  name=spec.name, source=source, analyses=analyses, state=spec.state)
 
