@@ -499,6 +499,7 @@ def sweep(codes, ioff, foff, ip, fp, stop, rows, d, w, bound, Ah, Bh, Eh, dims):
     ns = 1
     dims[0, 0] = -1
     dims[0, 1] = nq
+    dims[0, 3] = 1          # marks (refreshes): count in dims[0, 3], see _push
     Eh[0, :, :] = 0.0
     fwd = np.zeros((nq, nq))
     since = 0
@@ -516,6 +517,7 @@ def sweep(codes, ioff, foff, ip, fp, stop, rows, d, w, bound, Ah, Bh, Eh, dims):
                 e = np.abs(G).T @ (4.0 * U * np.abs(P)) @ np.abs(G) + gamma(d + 1) * np.abs(K)
                 m = K.shape[0]
                 Eh[ns - 1, :m, :m] += e
+                _mark_add(e, Eh, dims, ns)
                 fwd = fwd + e
         elif code == POINTZ or code == RELEASE:
             dof = ip[io]
@@ -550,6 +552,7 @@ def sweep(codes, ioff, foff, ip, fp, stop, rows, d, w, bound, Ah, Bh, Eh, dims):
                     e = np.abs(G).T @ EP @ np.abs(G) + gamma(d + 1) * np.abs(K)
                     m = K.shape[0]
                     Eh[ns - 1, :m, :m] += e
+                    _mark_add(e, Eh, dims, ns)
                     fwd = fwd + e
             else:
                 # make the state full if it can be
@@ -672,12 +675,49 @@ def _push(A, B, e, Ah, Bh, Eh, dims, ns, fwd, since):
     fwd = np.abs(A) @ fwd @ np.abs(B) + e
     since += 1
     if since >= 16:
-        ex = exact(np.eye(r), np.eye(r), Ah, Bh, Eh, dims, ns)
+        # :meth:`_Errors.refresh`: back to mark nm - lowbit(nm) (a Fenwick tree). Marks:
+        # count dims[0, 3]; mark k at step dims[k, 2], its bound in Eh[MAXSTEPS + k]
+        nm = dims[0, 3]
+        ex = _window(np.eye(r), np.eye(r), Ah, Bh, Eh, dims, ns, nm - (nm & -nm))
         for i in range(r):
             for j in range(r):
                 fwd[i, j] = min(fwd[i, j], ex[i, j])
         since = 0
+        if nm < MAXSTEPS:
+            dims[nm, 2] = ns - 1
+            Eh[MAXSTEPS + nm, :, :] = 0.0
+            Eh[MAXSTEPS + nm, :r, :r] = fwd
+            dims[0, 3] = nm + 1
     return ns, fwd, since
+
+
+@njit(cache=True)
+def _mark_add(e, Eh, dims, ns):
+    """A local error added to the last step also belongs to a mark made at it."""
+    k = dims[0, 3] - 1
+    if k > 0 and dims[k, 2] == ns - 1:
+        m = e.shape[0]
+        Eh[MAXSTEPS + k, :m, :m] += e
+
+
+@njit(cache=True)
+def _window(C, D, Ah, Bh, Eh, dims, ns, k):
+    """Bound of ``C dK D`` by the backward pass to mark ``k`` (its bound carried through
+    the exact product since; mark 0: the whole pass) -- :meth:`_Errors.exact`."""
+    if k <= 0:
+        return exact(C, D, Ah, Bh, Eh, dims, ns)
+    stop = dims[k, 2]
+    Lm = C.copy()
+    Rm = D.copy()
+    out = np.zeros((C.shape[0], D.shape[1]))
+    for j in range(ns - 1, stop, -1):
+        m = Lm.shape[1]
+        out += np.abs(Lm) @ Eh[j, :m, :m] @ np.abs(Rm)
+        r, c = dims[j, 0], dims[j, 1]
+        Lm = Lm @ Ah[j, :r, :c]
+        Rm = Bh[j, :c, :r] @ Rm
+    m = Lm.shape[1]
+    return out + np.abs(Lm) @ Eh[MAXSTEPS + k, :m, :m] @ np.abs(Rm)
 
 
 @njit(cache=True)
@@ -743,8 +783,11 @@ def _pivot_account(P, Ap, Bp, local, bound, Ah, Bh, Eh, dims, ns, fwd):
         return neg, True, 0.0, la, s
     EP = np.abs(Ap) @ fwd @ np.abs(Bp) + local
     neg, ok, r = inertia(P, EP)
+    if not ok and dims[0, 3] > 1:      # the pass to the last mark, then the whole one
+        EP = np.minimum(EP, _window(Ap, Bp, Ah, Bh, Eh, dims, ns, dims[0, 3] - 1) + local)
+        neg, ok, r = inertia(P, EP)
     if not ok:
-        EP = exact(Ap, Bp, Ah, Bh, Eh, dims, ns) + local
+        EP = np.minimum(EP, exact(Ap, Bp, Ah, Bh, Eh, dims, ns) + local)
         neg, ok, r = inertia(P, EP)
     return neg, ok, r, la, s
 
@@ -838,6 +881,7 @@ def _member(K, G, D, ED, d, bound, Ah, Bh, Eh, dims, ns, fwd, since):
         ns = 1
         dims[0, 0] = -1
         dims[0, 1] = d
+        dims[0, 3] = 1
         Eh[0, :, :] = 0.0
         if bound:
             Eh[0, :d, :d] = ED[d:, d:]
@@ -1030,12 +1074,12 @@ def run(omega, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound):
     codesr, ioffr, foffr, ipr, fpr = encr
     AhL = np.zeros((MAXSTEPS, NQ, NQ))
     BhL = np.zeros((MAXSTEPS, NQ, NQ))
-    EhL = np.zeros((MAXSTEPS, NQ, NQ))
-    dimsL = np.zeros((MAXSTEPS, 2), dtype=np.int64)
+    EhL = np.zeros((2 * MAXSTEPS, NQ, NQ))         # local errors, then the marks' bounds
+    dimsL = np.zeros((MAXSTEPS, 4), dtype=np.int64)
     AhR = np.zeros((MAXSTEPS, NQ, NQ))
     BhR = np.zeros((MAXSTEPS, NQ, NQ))
-    EhR = np.zeros((MAXSTEPS, NQ, NQ))
-    dimsR = np.zeros((MAXSTEPS, 2), dtype=np.int64)
+    EhR = np.zeros((2 * MAXSTEPS, NQ, NQ))
+    dimsR = np.zeros((MAXSTEPS, 4), dtype=np.int64)
     for i in range(n):
         w = omega[i]
         KL, GL, cL, okL, rL, lL, sL, pL, psL, nsL, fwL = sweep(codesl, ioffl, foffl, ipl, fpl,
