@@ -623,6 +623,8 @@ def count_below(prog, omega, *, certify=False, ratio=False, reevaluate=True):
     lap = Laplace.from_omega(omega)
 
     def run(sub, s2max, idx, level=0):
+        if level == 2 and _plan_for(prog, s2max, 2) == _plan_for(prog, s2max, 1):
+            return None         # no long member to cut: the same form as level 1, done
         plan = kernel_plan(prog, s2max, level) if not prog.damped else None
         if plan is not None:
             from flexdyn.tmm.kernel import count_batch
