@@ -465,6 +465,21 @@ def member_matrices(ip, fp, io, fo, d, w, bound, transfer):
 
 # ------------------------------------------------------------------------ the sweep
 @njit(cache=True)
+def _mm(A, B):
+    """``A @ B`` by loops: on the kernel's small matrices (at most 8 x 8) much faster
+    than a BLAS call (the bounds' ``gamma`` factors hold for any summation order)."""
+    n, k = A.shape
+    m = B.shape[1]
+    out = np.zeros((n, m))
+    for i in range(n):
+        for p in range(k):
+            a = A[i, p]
+            for j in range(m):
+                out[i, j] += a * B[p, j]
+    return out
+
+
+@njit(cache=True)
 def _matmul_abs(A, B):
     return np.abs(A) @ np.abs(B)
 
@@ -622,9 +637,10 @@ def sweep(codes, ioff, foff, ip, fp, stop, rows, d, w, bound, Ah, Bh, Eh, dims):
                 Tm, Em, j_, o_, l_, s_ = member_matrices(ip, fp, io + 1, off, d, w, bound,
                                                          True)
                 if bound:
-                    ET = np.abs(Tm) @ ET + Em @ np.abs(T) + Em @ ET + \
-                        gamma(2 * d + 1) * (np.abs(Tm) @ np.abs(T))
-                T = Tm @ T
+                    aTm, aT = np.abs(Tm), np.abs(T)
+                    ET = _mm(aTm, ET) + _mm(Em, aT) + _mm(Em, ET) + \
+                        gamma(2 * d + 1) * _mm(aTm, aT)
+                T = _mm(Tm, T)
                 off += 1 + 5 * nf
             K, G, ns, fwd, since = _try_full(K, G, d, bound, Ah, Bh, Eh, dims, ns, fwd,
                                             since)
@@ -672,7 +688,7 @@ def _push(A, B, e, Ah, Bh, Eh, dims, ns, fwd, since):
     dims[ns, 0] = r
     dims[ns, 1] = c
     ns += 1
-    fwd = np.abs(A) @ fwd @ np.abs(B) + e
+    fwd = _mm(_mm(np.abs(A), fwd), np.abs(B)) + e
     since += 1
     if since >= 16:
         # :meth:`_Errors.refresh`: back to mark nm - lowbit(nm) (a Fenwick tree). Marks:
@@ -712,12 +728,12 @@ def _window(C, D, Ah, Bh, Eh, dims, ns, k):
     out = np.zeros((C.shape[0], D.shape[1]))
     for j in range(ns - 1, stop, -1):
         m = Lm.shape[1]
-        out += np.abs(Lm) @ Eh[j, :m, :m] @ np.abs(Rm)
+        out += _mm(_mm(np.abs(Lm), Eh[j, :m, :m]), np.abs(Rm))
         r, c = dims[j, 0], dims[j, 1]
-        Lm = Lm @ Ah[j, :r, :c]
-        Rm = Bh[j, :c, :r] @ Rm
+        Lm = _mm(Lm, Ah[j, :r, :c])
+        Rm = _mm(Bh[j, :c, :r], Rm)
     m = Lm.shape[1]
-    return out + np.abs(Lm) @ Eh[MAXSTEPS + k, :m, :m] @ np.abs(Rm)
+    return out + _mm(_mm(np.abs(Lm), Eh[MAXSTEPS + k, :m, :m]), np.abs(Rm))
 
 
 @njit(cache=True)
@@ -729,12 +745,12 @@ def exact(C, D, Ah, Bh, Eh, dims, ns):
     for k in range(ns - 1, -1, -1):
         m = Lm.shape[1]
         e = Eh[k, :m, :m]
-        out += np.abs(Lm) @ e @ np.abs(Rm)
+        out += _mm(_mm(np.abs(Lm), e), np.abs(Rm))
         if dims[k, 0] < 0:
             break
         r, c = dims[k, 0], dims[k, 1]
-        Lm = Lm @ Ah[k, :r, :c]
-        Rm = Bh[k, :c, :r] @ Rm
+        Lm = _mm(Lm, Ah[k, :r, :c])
+        Rm = _mm(Bh[k, :c, :r], Rm)
     return out
 
 
@@ -781,7 +797,7 @@ def _pivot_account(P, Ap, Bp, local, bound, Ah, Bh, Eh, dims, ns, fwd):
                 if v < 0:
                     neg += 1
         return neg, True, 0.0, la, s
-    EP = np.abs(Ap) @ fwd @ np.abs(Bp) + local
+    EP = _mm(_mm(np.abs(Ap), fwd), np.abs(Bp)) + local
     neg, ok, r = inertia(P, EP)
     if not ok and dims[0, 3] > 1:      # the pass to the last mark, then the whole one
         EP = np.minimum(EP, _window(Ap, Bp, Ah, Bh, Eh, dims, ns, dims[0, 3] - 1) + local)
@@ -953,30 +969,32 @@ def _riccati(K, T, ET, d, bound, Ah, Bh, Eh, dims, ns, fwd, since):
     Tfu = T[d:, :d].copy()
     Tff = T[d:, d:].copy()
     X = inv(Tuf)
-    Daa = X @ Tuu
+    Daa = _mm(X, Tuu)
     P = K + Daa
     local = np.zeros((d, d))
     if bound:
         F = ET[:d, d:] + gamma(4 * d) * np.abs(Tuf)
-        EDaa = np.abs(X) @ F @ np.abs(Daa) + np.abs(X) @ ET[:d, :d] + \
-            gamma(d + 1) * np.abs(X) @ np.abs(Tuu)
+        aX = np.abs(X)
+        EDaa = _mm(_mm(aX, F), np.abs(Daa)) + _mm(aX, ET[:d, :d]) + \
+            gamma(d + 1) * _mm(aX, np.abs(Tuu))
         local = 2.0 * EDaa + gamma(2) * np.abs(P)
     eye = np.eye(d)
     neg, ok, r, la, s = _pivot_account(P, eye, eye, local, bound, Ah, Bh, Eh, dims, ns, fwd)
-    M = Tuu + Tuf @ K
-    N = Tfu + Tff @ K
+    M = Tuu + _mm(Tuf, K)
+    N = Tfu + _mm(Tff, K)
     Mi = inv(M)
-    Kn = N @ Mi
+    Kn = _mm(N, Mi)
     if bound:
         aK = np.abs(K)
         aKn = np.abs(Kn)
         aMi = np.abs(Mi)
         Euu, Euf, Efu, Eff = ET[:d, :d], ET[:d, d:], ET[d:, :d], ET[d:, d:]
-        rnd = gamma(2 * d + 2) * (np.abs(Tfu) + np.abs(Tff) @ aK + aKn @ (np.abs(Tuu) +
-                                                                         np.abs(Tuf) @ aK))
-        fresh = (Efu + Eff @ aK + aKn @ (Euu + Euf @ aK) + rnd) @ aMi + gamma(2 * d + 2) * aKn
+        rnd = gamma(2 * d + 2) * (np.abs(Tfu) + _mm(np.abs(Tff), aK) +
+                                  _mm(aKn, np.abs(Tuu) + _mm(np.abs(Tuf), aK)))
+        fresh = _mm(Efu + _mm(Eff, aK) + _mm(aKn, Euu + _mm(Euf, aK)) + rnd, aMi) + \
+            gamma(2 * d + 2) * aKn
         fresh = np.maximum(fresh, fresh.T)
-        A = Tff - Kn @ Tuf
+        A = Tff - _mm(Kn, Tuf)
         ns, fwd, since = _push(A, Mi, fresh, Ah, Bh, Eh, dims, ns, fwd, since)
     Kn = 0.5 * (Kn + Kn.T)
     s_t, l_t = slogdet(Tuf)
