@@ -133,50 +133,61 @@ def segmented_product(T, E, lengths):
 
 
 class GroupTransfers:
-    """The group products a sweep over ``ops`` needs, computed ahead in windows.
+    """The group products of one or more sweeps, computed ahead in windows.
 
-    ``get(k)`` returns ``(T, E)`` of the group at operation ``k`` (``E`` is ``None``
-    without bounds), or ``None`` when operation ``k`` is not a group handled here.
+    ``programs`` is a list of ``(ops, stop)``: the sweeps (e.g. from both ends of a
+    chain) in the order they run; their groups share the windows (one batched evaluation
+    serves both sweeps of a short chain). ``get(k, p)`` returns ``(T, E)`` of the group at
+    operation ``k`` of sweep ``p`` (``E`` is ``None`` without bounds), or ``None`` when
+    that operation is not a group handled here; :meth:`view` gives sweep ``p``'s
+    ``get(k)``.
     """
 
-    def __init__(self, ops, lap, *, bound, stop=None):
+    def __init__(self, programs, lap, *, bound):
         from flexdyn.tmm.program import Group
 
-        self.ops = ops
+        self.programs = programs
         self.lap = lap
         self.bound = bool(bound)
-        stop = len(ops) if stop is None else stop
-        self.groups = [k for k in range(stop) if isinstance(ops[k], Group)
-                       and not ops[k].members[0].rigid]
+        self.groups = [(p, k) for p, (ops, stop) in enumerate(programs)
+                       for k in range(len(ops) if stop is None else stop)
+                       if isinstance(ops[k], Group) and not ops[k].members[0].rigid]
         self.ready = {}
         self.next = 0          # index into self.groups of the first not computed
 
-    def get(self, k):
-        if k in self.ready:
-            return self.ready.pop(k)
-        if self.next >= len(self.groups) or self.groups[self.next] != k:
+    def get(self, k, p=0):
+        key = (p, k)
+        if key in self.ready:
+            return self.ready.pop(key)
+        if self.next >= len(self.groups) or self.groups[self.next] != key:
             return None
         self._window()
-        return self.ready.pop(k)
+        return self.ready.pop(key)
+
+    def view(self, p):
+        return lambda k: self.get(k, p)
+
+    def _op(self, key):
+        return self.programs[key[0]][0][key[1]]
 
     def _window(self):
         n = max(self.lap.n, 1)
         window, members = [], 0
         while self.next < len(self.groups):
-            k = self.groups[self.next]
-            mk = len(self.ops[k].members)
+            key = self.groups[self.next]
+            mk = len(self._op(key).members)
             if window and (members + mk) * n > BUDGET:
                 break
-            window.append(k)
+            window.append(key)
             members += mk
             self.next += 1
         by_key = {}
-        for k in window:
-            by_key.setdefault(member_parameters(self.ops[k])[2], []).append(k)
-        for ks in by_key.values():
-            groups = [self.ops[k] for k in ks]
+        for key in window:
+            by_key.setdefault(member_parameters(self._op(key))[2], []).append(key)
+        for keys in by_key.values():
+            groups = [self._op(key) for key in keys]
             out = stacked_transfer(groups, self.lap, bound=self.bound)
             T, E = out if self.bound else (out, None)
             P, EP = segmented_product(T, E, [len(g.members) for g in groups])
-            for i, k in enumerate(ks):
-                self.ready[k] = (P[i], EP[i] if EP is not None else None)
+            for i, key in enumerate(keys):
+                self.ready[key] = (P[i], EP[i] if EP is not None else None)

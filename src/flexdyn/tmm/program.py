@@ -471,23 +471,24 @@ def _plan_for(prog, s2max, level):
 
 # ------------------------------------------------------------------------------ sweeps
 def sweep_to(prog, lap, *, stop=None, count=False, loads=None, nrhs=0, record=False,
-             ops=False, bound=False, poles=None):
+             ops=False, bound=False, poles=None, ahead=None):
     """Sweep from the left end through operations ``0..stop-1`` (all if ``None``).
 
     Returns the state at node ``stop`` (before its own load), or with ``record`` the list
     of states at nodes ``0..stop``. With ``ops`` the state keeps its eliminations for
-    :meth:`SweepState.back_substitute`.
+    :meth:`SweepState.back_substitute`. ``ahead(k)``: the group products computed ahead
+    (:class:`flexdyn.tmm.groups.GroupTransfers`; by default for this sweep alone).
     """
     n = prog.n_ops
     stop = n if stop is None else stop
     state = SweepState(lap, prog.left, count=count, nrhs=nrhs, record=ops, kind=prog.kind,
                        bound=bound, poles=poles)
     states = []
-    ahead = GroupTransfers(prog.ops, lap, bound=bound, stop=stop) \
-        if lap.n and any(isinstance(op, Group) for op in prog.ops[:stop]) else None
+    if ahead is None and lap.n and any(isinstance(op, Group) for op in prog.ops[:stop]):
+        ahead = GroupTransfers([(prog.ops, stop)], lap, bound=bound).view(0)
     for k in range(0, stop + 1):
         if k > 0:
-            pre = ahead.get(k - 1) if ahead is not None else None
+            pre = ahead(k - 1) if ahead is not None else None
             if pre is not None:
                 prog.ops[k - 1].apply(state, lap, transfer=pre)
             else:
@@ -560,8 +561,12 @@ def _meet(prog, lap, *, count, bound=False, level=0, s2max=None, poles=None):
     """Both sweeps to the meeting node of the band's computational form, combined."""
     comp, mirror, m, _ = _split_for(prog, s2max, level)
     n = comp.n_ops
-    left = sweep_to(comp, lap, stop=m, count=count, bound=bound, poles=poles)
-    right = sweep_to(mirror, lap, stop=n - m, count=count, bound=bound, poles=poles)
+    ahead = GroupTransfers([(comp.ops, m), (mirror.ops, n - m)], lap, bound=bound) \
+        if lap.n else None          # one batch for the groups of both sweeps
+    left = sweep_to(comp, lap, stop=m, count=count, bound=bound, poles=poles,
+                    ahead=ahead.view(0) if ahead else None)
+    right = sweep_to(mirror, lap, stop=n - m, count=count, bound=bound, poles=poles,
+                     ahead=ahead.view(1) if ahead else None)
     AL, AR = _intersection(left, right)
     final = AL.T @ left.K @ AL + AR.T @ right.K @ AR
     total = left.copy()
