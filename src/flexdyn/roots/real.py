@@ -351,7 +351,10 @@ def certify_brackets(certified, brackets, *, lo: float, hi: float, j_lo: int, j_
         # certain one, the innermost certain one (with the same count) kept
         f = np.array([0.25, 0.5, 0.75])
         trial = x_prev[tight, None] + (x[tight] - x_prev[tight])[:, None] * f[None, :]
-        j, ok = certified(trial.ravel())[:2]
+        try:        # the cheap screen: a point it does not certify is simply not used
+            j, ok = certified(trial.ravel(), reevaluate=False)[:2]
+        except TypeError:
+            j, ok = certified(trial.ravel())[:2]
         j, ok = np.asarray(j).reshape(trial.shape), np.asarray(ok).reshape(trial.shape)
         good = ok & (j == J[tight, None])
         anyg = good.any(axis=1)
