@@ -50,6 +50,7 @@ stiffness between the two end stations and the count is its clamped-clamped coun
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -65,6 +66,12 @@ __all__ = ["SweepState", "boundary_map", "two_port", "TwoPort"]
 def boundary_map(boundary: str, kind="planar_bending") -> np.ndarray:
     """``G`` (d x nq, orthonormal columns) spanning the displacements a boundary allows."""
     K = kind_of(kind)
+    return _boundary_map(boundary, K.name).copy()
+
+
+@lru_cache(maxsize=64)
+def _boundary_map(boundary, kind_name):
+    K = kind_of(kind_name)
     rows = K.boundary_rows(boundary)
     if not rows:
         return np.eye(K.d)
