@@ -160,6 +160,14 @@ class BendingField(_Damping):
         return lo
 
     @staticmethod
+    def worst(a, b):
+        """The field whose constants :meth:`group_bound` uses for a run of ``a`` and ``b``
+        (smallest stiffnesses, largest inertias): ``group_bound(fields, lengths)`` equals
+        ``group_bound([worst of fields], [sum of lengths])``."""
+        return replace(a, EI=min(a.EI, b.EI), rhoA=max(a.rhoA, b.rhoA),
+                       kGA=min(a.kGA, b.kGA), rhoI=max(a.rhoI, b.rhoI))
+
+    @staticmethod
     def group_bound(fields, lengths, s2abs):
         """True if consecutive fields of ``lengths`` form a run with no clamped-clamped
         frequency below ``sqrt(s2abs)`` and total phase at most one.
@@ -237,6 +245,11 @@ class RodField(_Damping):
     def clamped_bound(self, lap):
         m = _amax(self.rho * lap.s2)
         return math.inf if m == 0 else 3.0 * math.sqrt(self.EA / m)
+
+    @staticmethod
+    def worst(a, b):
+        """See :meth:`BendingField.worst`."""
+        return replace(a, EA=min(a.EA, b.EA), rho=max(a.rho, b.rho))
 
     @staticmethod
     def group_bound(fields, lengths, s2abs):

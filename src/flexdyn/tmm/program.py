@@ -282,6 +282,40 @@ def _structure(m):
     return tuple((p.dofs, p.sign, type(p.field)) for p in m.fields), m.rigid
 
 
+class _Run:
+    """A run of members being grouped, with its fields' worst constants and its length
+    kept up to date, so that adding a member is checked in constant time (the same test
+    as :func:`_groupable`)."""
+
+    def __init__(self):
+        self.members, self.worst, self.length = [], None, 0.0
+
+    def clear(self):
+        self.__init__()
+
+    def __bool__(self):
+        return bool(self.members)
+
+    def _with(self, m):
+        fields = [p.field for p in m.fields]
+        if not self.members:
+            return fields, m.length
+        return ([type(w).worst(w, f) for w, f in zip(self.worst, fields)],
+                self.length + m.length)
+
+    def accepts(self, m, s2max):
+        if self.members and _structure(self.members[0]) != _structure(m):
+            return False
+        worst, length = self._next = (m, *self._with(m))[1:]
+        self._for = m
+        return all(type(w).group_bound([w], [length], s2max) for w in worst)
+
+    def append(self, m):
+        self.worst, self.length = self._next if getattr(self, "_for", None) is m else \
+            self._with(m)
+        self.members.append(m)
+
+
 def _groupable(run, s2max):
     """Whether a run of members may be grouped at ``|s|^2 <= s2max``."""
     if _structure(run[0]) != _structure(run[-1]):
@@ -324,7 +358,7 @@ def form_plan(prog, s2max, level, keep=()):
     keep = set(keep)
     entries, nmap = [], np.full(prog.n_ops + 1, -1, dtype=int)
     nmap[0] = 0
-    run, atoms = [], []
+    run, atoms = _Run(), []
 
     def flush():
         if run:
@@ -342,14 +376,15 @@ def form_plan(prog, s2max, level, keep=()):
             # Riccati steps keep the rounding of many pieces small, and J0 = 0 per piece)
             p = _short_pieces(op, lap)
             parts = [op.with_length(op.length / p)] * p
+        short = lap is not None and _is_short(parts[0], lap)     # the pieces are equal
         for part in parts:
-            if lap is not None and _is_short(part, lap):
-                if run and _groupable(run + [part], s2max):
+            if short:
+                if run and run.accepts(part, s2max):
                     run.append(part)
                     atoms.append((i, p))
                     continue
                 flush()
-                if _groupable([part], s2max):
+                if run.accepts(part, s2max):
                     run.append(part)
                     atoms.append((i, p))
                     continue
