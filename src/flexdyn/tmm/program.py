@@ -581,15 +581,31 @@ def kernel_plan(prog, s2max, level):
         encl, encr = kernel.encode(comp), kernel.encode(mirror)
     except kernel.Unsupported:
         return None
-    lap = Laplace.from_omega(np.array([math.sqrt(max(s2max, 1e-300)) * 0.7]))
-    with np.errstate(all="ignore"):
-        left = sweep_to(comp, lap, stop=m)
-        right = sweep_to(mirror, lap, stop=comp.n_ops - m)
-    AL, AR = _intersection(left, right)
+    if _ends_full(comp.ops[:m]) and _ends_full(mirror.ops[:comp.n_ops - m]):
+        d = prog.kind.d             # both sweeps end in the station's displacements
+        AL, AR = _intersection_of(np.eye(d).tobytes(), (d, d), np.eye(d).tobytes(), (d, d),
+                                  prog.kind.name)
+    else:
+        lap = Laplace.from_omega(np.array([math.sqrt(max(s2max, 1e-300)) * 0.7]))
+        with np.errstate(all="ignore"):
+            left = sweep_to(comp, lap, stop=m)
+            right = sweep_to(mirror, lap, stop=comp.n_ops - m)
+        AL, AR = _intersection(left, right)
     K = prog.kind
     rows = lambda side: np.array(K.boundary_rows(side), dtype=float).reshape(-1, K.d)  # noqa
     return (K.d, encl, encr, m, comp.n_ops - m, rows(comp.left), rows(mirror.left),
             np.ascontiguousarray(AL), np.ascontiguousarray(AR))
+
+
+def _ends_full(ops) -> bool:
+    """Whether a sweep over ``ops`` ends with ``G = I`` whatever its start: point
+    stiffnesses and members (without rigidly carried DOFs) only, at least one member
+    (a member leaves the station's displacements as the coordinates)."""
+    from flexdyn.tmm.ops import Point
+
+    return any(op.is_member for op in ops) and all(
+        (type(op) is Point) or (isinstance(op, (Uniform, Group)) and not (
+            op.members[0].rigid if isinstance(op, Group) else op.rigid)) for op in ops)
 
 
 def _meet(prog, lap, *, count, bound=False, level=0, s2max=None, poles=None):
