@@ -48,7 +48,8 @@ _TIMO = dict(_BEAM, kGA=("pos?", None), rotary_inertia_per_length=("nonneg?", No
 _FIELDS = {
     "beam": _BEAM,
     "timoshenko_beam": _TIMO,
-    "mass": {"mass": ("nonneg", ...), "inertia": ("nonneg", 0.0)},
+    "mass": {"mass": ("nonneg", ...), "inertia": ("nonneg", 0.0),
+             "inertia_axes": ("absent", None)},
     "rigid_body": {"mass": ("nonneg", ...), "inertia_cg": ("nonneg", 0.0),
                    "length": ("nonneg", 0.0), "cg": ("real", 0.0)},
     "ground_spring": {"k": ("nonneg", 0.0), "k_rot": ("nonneg", 0.0), "c": ("nonneg", 0.0),
@@ -63,6 +64,8 @@ _SECTIONS = {"circle": ("radius",), "rectangle": ("width", "height"),
 
 
 def _value(kind, v):
+    if kind == "absent":            # only its default here (anything given: the schema)
+        raise _Reject
     if kind.endswith("?"):
         if v is None:
             return None
