@@ -60,6 +60,10 @@ SLOW = {
     # two minutes (the slew's 600-interval refinement and the exact-arm check); also run
     # with its report checked by tests/cases/test_arm_study.py (slow)
     "flexdyn arm-study examples/book_arm_slew.yaml --out out/book_study",
+    # about a minute on an idle machine, two when it is shared (the README and
+    # docs/optimize.md show the same command); its result is checked in the default suite
+    # by tests/optimize/test_book_study.py
+    "flexdyn optimize examples/book_arm_optimize.yaml --out out/book_opt",
 }
 # commands whose variants are chosen here: the full slew benchmark (with its peer) is
 # `make bench`'s job; the suite runs its quick form
