@@ -203,6 +203,12 @@ def _spec(**kw):
      "planar_frame structure"),
     (dict(members=[{"from": "a", "to": "b", "elements": [{**B, "EI": -1.0}]}]),
      "s.yaml: members[0].elements[0] (beam): field 'EI': must be > 0.0 (got -1.0)"),
+    (dict(members=[{"from": "a", "to": "b", "directon_deg": 0, "elements": [B]}]),
+     "s.yaml: members[0]: field 'directon_deg': unknown field; did you mean "
+     "'direction_deg'? (allowed: direction, direction_deg, elements, from, roll_deg, to)"),
+    (dict(nodes={"a": {"mas": 1.0}, "b": {}, "c": {}}),
+     "s.yaml: nodes.a: field 'mas': unknown field; did you mean 'mass'? (allowed: dampers, "
+     "inertia, inertia_axes, mass, springs)"),
     (dict(nodes={"a": {"mass": 1.0, "springs": {"q": 1.0}}, "b": {}, "c": {}}),
      "s.yaml: nodes.a: field 'springs': unknown displacement 'q' for state planar_frame "
      "(expected one of u, w, psi)"),

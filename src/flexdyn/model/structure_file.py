@@ -19,6 +19,7 @@ Errors are one line naming the file, the item (``members[1].elements[0] (beam)``
 
 from __future__ import annotations
 
+import difflib
 from typing import Annotated, Literal
 
 from pydantic import Field, ValidationError
@@ -104,8 +105,15 @@ def structure_from_dict(data, *, source: str | None = None) -> Structure:
         err = extra[0] if extra else errors[0]
         item, fld = _where(err["loc"], data)
         msg = _message(err, fld)
-        if err["type"] == "extra_forbidden" and item is None:
-            msg = f"unknown field (allowed: {', '.join(sorted(StructureFile.model_fields))})"
+        if err["type"] == "extra_forbidden" and fld and "." not in fld and (
+                item is None or item.startswith("nodes.") or
+                (item.startswith("members[") and ".elements[" not in item)):
+            spec = StructureFile if item is None else (
+                NodeSpec if item.startswith("nodes.") else MemberSpec)
+            allowed = sorted(f.alias or n for n, f in spec.model_fields.items())
+            close = difflib.get_close_matches(fld, allowed, n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+            msg = f"unknown field{hint} (allowed: {', '.join(allowed)})"
         raise ModelError(msg, source=source, item=item, field=fld) from None
     nodes = []
     for name, ns in spec.nodes.items():

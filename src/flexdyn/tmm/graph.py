@@ -46,7 +46,7 @@ import numpy as np
 from flexdyn.errors import ModelError
 from flexdyn.tmm.kinds import Kind
 from flexdyn.tmm.laplace import Laplace
-from flexdyn.tmm.program import SPLITS, Program, _bands, _edge, computational
+from flexdyn.tmm.program import SPLITS, Program, _bands, _edge, computational, entire_value
 from flexdyn.tmm.sweep import SweepState
 
 __all__ = ["Link", "GraphProgram"]
@@ -584,15 +584,7 @@ class GraphProgram:
         def band(sub, edge, idx):
             with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
                 st = self.meeting(level).sweep(sub, s2max=edge, level=level, poles=True)
-                logabs = st.logdet - st.pole_logdet
-                phase = st.phase * np.conj(st.pole_phase)
-                for op in self.ops:
-                    v = op.pole_factor(sub)
-                    if v is not None:
-                        v = v.real if sub.real else v
-                        a = np.abs(v)
-                        logabs = logabs + np.log(a)
-                        phase = phase * np.where(a > 0, v / np.where(a > 0, a, 1.0), 0.0)
+                phase, logabs = entire_value(st, self.ops, sub)
             ph[idx] = phase
             la[idx] = logabs
 

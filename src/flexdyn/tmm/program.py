@@ -506,15 +506,7 @@ def entire_characteristic(prog, lap: Laplace, *, s2max: float | None = None, lev
     def band(sub, edge, idx):
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             st = _meet(prog, sub, count=False, level=level, s2max=edge, poles=True)
-            logabs = st.logdet - st.pole_logdet
-            phase = st.phase * np.conj(st.pole_phase)
-            for op in prog.ops:
-                v = op.pole_factor(sub)
-                if v is not None:
-                    v = v.real if sub.real else v
-                    a = np.abs(v)
-                    logabs = logabs + np.log(a)
-                    phase = phase * np.where(a > 0, v / np.where(a > 0, a, 1.0), 0.0)
+            phase, logabs = entire_value(st, prog.ops, sub)
         ph[idx] = phase
         la[idx] = logabs
 
@@ -523,6 +515,22 @@ def entire_characteristic(prog, lap: Laplace, *, s2max: float | None = None, lev
     else:
         _by_band(prog, lap, band, level)
     return ph, la
+
+
+def entire_value(st, ops, lap):
+    """``(phase, log|F|)`` of the entire characteristic function from a finished sweep
+    ``st`` (its pivots' determinant and the members' pole factors, with ``poles=True``)
+    and the pole factors of the operations ``ops`` (joints' impedance denominators)."""
+    logabs = st.logdet - st.pole_logdet
+    phase = st.phase * np.conj(st.pole_phase)
+    for op in ops:
+        v = op.pole_factor(lap)
+        if v is not None:
+            v = v.real if lap.real else v
+            a = np.abs(v)
+            logabs = logabs + np.log(a)
+            phase = phase * np.where(a > 0, v / np.where(a > 0, a, 1.0), 0.0)
+    return phase, logabs
 
 
 # -------------------------------------------------------------------- solves (forced)
