@@ -44,6 +44,10 @@ LUMPED_LIMIT = 1e150
 #: count's k-section finishes them)
 ILLINOIS_TAIL = 0.2
 
+#: brackets x points x operations per round above which evaluations cost more than a
+#: round's overhead and the lean strategy (fewer points, more rounds) is used
+LEAN_WORK = 20_000
+
 #: largest wave phase (rad) of a member for which double precision can certify counts
 PHASE_LIMIT = 1e11
 
@@ -282,13 +286,22 @@ def natural_frequencies(chain, *, count: int | None = None, omega_max: float | N
     hi, j_hi = _certain_point(certified, hi, +1)
     brackets, _ = bisect_by_count(fast, lo, hi, rtol=1e-9, j_lo=r, j_hi=j_hi,
                                   isolate=True)
-    # two rounds of 8-section on the count (width / 81) make the value nearly linear in
-    # each bracket, so that Illinois converges superlinearly from the start
-    brackets = refine_by_count(fast, brackets, rtol=1e-3, max_rounds=2, points=SECTION)
-    brackets = illinois(value, brackets, rtol=ILLINOIS_RTOL, tail=ILLINOIS_TAIL)
+    if count is not None:
+        brackets, hi, j_hi = _first(brackets, count, r, hi, j_hi, certified)
+    lean = len(brackets) * SECTION * max(getattr(prog, "n_ops", 1), 1) > LEAN_WORK
+    if lean:
+        # costly evaluations: three rounds of bisection on the count (width / 8), Illinois
+        # to the last digits, the count's k-section for the few it leaves
+        brackets = refine_by_count(fast, brackets, rtol=1e-3, max_rounds=3, points=1)
+        brackets = illinois(value, brackets, rtol=rtol, tail=ILLINOIS_TAIL)
+    else:
+        # two rounds of 8-section on the count (width / 81) make the value nearly linear
+        # in each bracket, so that Illinois converges superlinearly from the start
+        brackets = refine_by_count(fast, brackets, rtol=1e-3, max_rounds=2, points=SECTION)
+        brackets = illinois(value, brackets, rtol=ILLINOIS_RTOL, tail=ILLINOIS_TAIL)
     brackets = refine_by_count(fast, brackets, rtol=rtol, points=SECTION)
     brackets, widened = certify_brackets(certified, brackets, lo=lo, hi=hi, j_lo=r,
-                                         j_hi=j_hi)
+                                         j_hi=j_hi, lean=lean)
     grow = 0.5 * PARAMETER_ROUNDING
     brackets = [replace(b, lower=b.lower * (1.0 - grow), upper=b.upper * (1.0 + grow))
                 for b in brackets]
@@ -310,6 +323,24 @@ def natural_frequencies(chain, *, count: int | None = None, omega_max: float | N
     return NaturalFrequencies(omega=omega, lower=lower, upper=upper,
                               multiplicity=mult.astype(int), rigid_body_modes=r, bound=bound,
                               evaluations=stats["n"], model_name=chain.name, widened=widened)
+
+
+def _first(brackets, count, r, hi, j_hi, certified):
+    """The isolated brackets of the lowest ``count`` frequencies and a certified upper
+    end between them and the next one: ``(brackets, hi, J(hi))``. (The search for an upper
+    end doubles the frequency, so the isolation holds up to about twice as many
+    eigenvalues as asked for; refining and certifying them all would waste the work.)
+    Everything is kept when the cut cannot be certified."""
+    keep = [b for b in brackets if b.index < r + count]
+    rest = brackets[len(keep):]
+    if not rest or not keep:
+        return brackets, hi, j_hi
+    a, b = keep[-1].upper, rest[0].lower
+    cut = 0.5 * (a + b) if b > a else a
+    j, ok = certified(np.array([cut]))
+    if not ok[0] or int(j[0]) != keep[-1].index + keep[-1].multiplicity:
+        return brackets, hi, j_hi
+    return keep, cut, int(j[0])
 
 
 def _certain_point(certified, x, direction):

@@ -250,7 +250,7 @@ FIRST_ROUND = 8.0 ** np.arange(6)
 
 
 def certify_brackets(certified, brackets, *, lo: float, hi: float, j_lo: int, j_hi: int,
-                     max_rounds: int = 80):
+                     max_rounds: int = 80, lean: bool = False):
     """Enclosures from certified counts at the brackets' ends.
 
     Parameters
@@ -261,6 +261,14 @@ def certify_brackets(certified, brackets, *, lo: float, hi: float, j_lo: int, j_
         Ascending, disjoint (from isolation and refinement with an uncertified count).
     lo, hi : float
         Points whose counts ``j_lo``, ``j_hi`` are already certified.
+    lean : bool
+        Spend as few evaluations as possible (for programs whose evaluations are costly
+        compared with a round's overhead): the first round tries every end where it is,
+        and an end that is not certain is moved once to where its margin ratio says it
+        should be (a pivot that vanishes at the eigenvalue grows about linearly with the
+        distance from it while its error bound stays), instead of trying every end at
+        :data:`FIRST_ROUND` distances at once; an end that had to move is tightened by
+        one more such prediction instead of three points.
 
     Returns
     -------
@@ -289,10 +297,17 @@ def certify_brackets(certified, brackets, *, lo: float, hi: float, j_lo: int, j_
     moved = np.zeros(x.size, dtype=bool)
     step = np.maximum(width, 1e-14 * np.abs(x))     # current outward step of each point
     x_prev = x.copy()                               # last uncertain position
-    # first round: every end at several distances at once (one batch), the innermost
-    # certain one kept -- most ends are settled here
     ends = np.flatnonzero(~known)
-    if ends.size:
+    est = np.concatenate([[lo], [b.value for b in brackets for _ in range(2)], [hi]])
+    ratio = np.zeros(x.size)
+    predicted = np.zeros(x.size, dtype=bool)
+    looped = np.zeros(x.size, dtype=bool)
+    if lean and ends.size:
+        _lean_first_rounds(certified, x, J, known, ratio, moved, predicted, x_prev, step,
+                           est, direction, ends, lo, hi, j_lo, j_hi)
+    elif ends.size:
+        # first round: every end at several distances at once (one batch), the innermost
+        # certain one kept -- most ends are settled here
         cand = np.clip(x[ends, None] + direction[ends, None] * step[ends, None] *
                        FIRST_ROUND[None, :], lo, hi)
         try:        # a cheap screen (no re-evaluation of what is not certain) if offered
@@ -322,19 +337,21 @@ def certify_brackets(certified, brackets, *, lo: float, hi: float, j_lo: int, j_
         if todo.size == 0:
             break
         try:
-            j, ok, ratio = certified(x[todo], ratio=True)
+            j, ok, ratio_ = certified(x[todo], ratio=True)
         except TypeError:                           # a counter without margins
             j, ok = certified(x[todo])
-            ratio = np.full(todo.size, 4.0)
+            ratio_ = np.full(todo.size, 4.0)
         J[todo] = j
         known[todo] = ok
+        ratio[todo] = ratio_
         bad = todo[~ok]
         if bad.size == 0:
             break
         moved[bad] = True
+        looped[bad] = True
         # the margin grows about linearly with the distance from the eigenvalue: move so
         # far that it should suffice (at least doubling the step), never by more than 1000x
-        r = ratio[~ok]
+        r = ratio_[~ok]
         grow = np.clip(2.0 * np.where(np.isfinite(r), r, 1000.0), 2.0, 1000.0)
         x_prev[bad] = x[bad]
         step[bad] = step[bad] * grow
@@ -346,7 +363,10 @@ def certify_brackets(certified, brackets, *, lo: float, hi: float, j_lo: int, j_
     # tighten: bisect between the last uncertain position and the certain one (a few
     # batched rounds; each halves the overshoot of the last outward step)
     tight = np.flatnonzero(moved & known & (x > lo) & (x < hi))
-    if tight.size:
+    if lean and tight.size:
+        _lean_tighten(certified, x, J, ratio, est, direction, tight[~predicted[tight]],
+                      x_prev, looped)
+    elif tight.size:
         # one batched round: three points between the last uncertain position and the
         # certain one, the innermost certain one (with the same count) kept
         f = np.array([0.25, 0.5, 0.75])
@@ -408,6 +428,98 @@ def certify_brackets(certified, brackets, *, lo: float, hi: float, j_lo: int, j_
                 # certified counts only
                 out.extend(_certified_bisection(certified, a_, b_, int(Js[p]), int(Js[p + 1])))
     return out, widened
+
+
+#: lean certification: an end that is not certain moves to this many times its margin
+#: ratio times its distance from the eigenvalue's estimate
+PREDICT = 2.0
+#: ... and an end certain with a margin ratio below :data:`TIGHT_ABOVE` is tried once at
+#: this many times its ratio times its distance (where the ratio should be about 0.8)
+TIGHTEN = 1.25
+TIGHT_ABOVE = 0.6
+
+
+def _screen(certified, x):
+    """``(J, certain, ratio)`` by the cheap screen (no re-evaluation) where offered."""
+    try:
+        j, ok, ratio = certified(x, ratio=True, reevaluate=False)
+    except TypeError:
+        try:
+            j, ok, ratio = certified(x, ratio=True)
+        except TypeError:
+            j, ok = certified(x)
+            ratio = np.full(np.size(x), 4.0)
+    return np.asarray(j), np.asarray(ok, dtype=bool), np.asarray(ratio, dtype=float)
+
+
+def _predicted(x, est, direction, idx, factor, lo, hi):
+    """Ends ``idx`` at ``factor`` times their distance from their estimate (at least a
+    few ulps), kept within ``[lo, hi]``."""
+    dist = np.maximum(np.abs(x[idx] - est[idx]), 8 * np.finfo(float).eps * np.abs(x[idx]))
+    return np.clip(est[idx] + direction[idx] * dist * factor, lo, hi)
+
+
+def _lean_first_rounds(certified, x, J, known, ratio, moved, predicted, x_prev, step, est,
+                       direction, ends, lo, hi, j_lo, j_hi):
+    """The cheap screen at every end, then at the predicted distance for those that were
+    not certain (arrays updated in place)."""
+    J[ends], known[ends], ratio[ends] = _screen(certified, x[ends])
+    miss = ends[~known[ends]]
+    if not miss.size:
+        return
+    # the distance needed is about ratio x distance; near the eigenvalue the pivot is
+    # rounding noise and its ratio can be far too large or too small, so both ends of a
+    # bracket (the same eigenvalue, the same slope) take the smaller estimate (one too
+    # small costs another round, one too large a wide enclosure)
+    dist = np.maximum(np.abs(x[miss] - est[miss]), 8 * np.finfo(float).eps * np.abs(x[miss]))
+    r = ratio[miss]
+    need = np.full(x.size, np.inf)
+    need[miss] = np.where(np.isfinite(r), r, 1e3) * dist
+    pair = np.minimum(need[1:-1:2], need[2:-1:2])          # brackets' two ends
+    need[1:-1:2] = need[2:-1:2] = pair
+    grow = np.clip(PREDICT * need[miss] / dist, 2.0, 1e9)
+    cand = _predicted(x, est, direction, miss, grow, lo, hi)
+    x_prev[miss] = x[miss]
+    step[miss] = np.maximum(step[miss], np.abs(cand - x[miss]))
+    x[miss] = cand
+    moved[miss] = True
+    J[miss], known[miss], ratio[miss] = _screen(certified, cand)
+    # an end certain with a margin ratio near one needs no tightening
+    predicted[miss] = known[miss] & (ratio[miss] > TIGHT_ABOVE)
+    J[miss[cand <= lo]], known[miss[cand <= lo]] = j_lo, True
+    J[miss[cand >= hi]], known[miss[cand >= hi]] = j_hi, True
+
+
+def _lean_tighten(certified, x, J, ratio, est, direction, idx, x_prev, looped):
+    """Ends ``idx`` (certain, moved) tried where their margin ratio says the margin just
+    suffices and, for those the prediction did not settle (``looped``: a pivot that does
+    not follow the linear law), also halfway (geometrically) back to their last uncertain
+    position; each keeps the innermost candidate the cheap screen certifies with the same
+    count."""
+    eps8 = 8 * np.finfo(float).eps
+    cand, owner = [], []
+    r = ratio[idx]
+    near = idx[r <= TIGHT_ABOVE]
+    if near.size:
+        cand.append(_predicted(x, est, direction, near,
+                               np.maximum(TIGHTEN * ratio[near], 1e-3), -np.inf, np.inf))
+        owner.append(near)
+    back = idx[looped[idx]]
+    if back.size:
+        d = np.maximum(np.abs(x[back] - est[back]), eps8 * np.abs(x[back]))
+        dp = np.maximum(np.abs(x_prev[back] - est[back]), eps8 * np.abs(x[back]))
+        ok_ = dp < d
+        back, d, dp = back[ok_], d[ok_], dp[ok_]
+        cand.append(est[back] + direction[back] * np.sqrt(d * dp))
+        owner.append(back)
+    if not cand:
+        return
+    cand, owner = np.concatenate(cand), np.concatenate(owner)
+    j, ok, _ = _screen(certified, cand)
+    good = ok & (j == J[owner])
+    for c, o in zip(cand[good], owner[good]):
+        if abs(c - est[o]) < abs(x[o] - est[o]):
+            x[o] = c
 
 
 def _certified_bisection(certified, a, b, ja, jb, rtol=4e-15, max_rounds=200):
