@@ -3,9 +3,10 @@
 import math
 
 import pytest
+import yaml
 
 from flexdyn.errors import InputError
-from flexdyn.io import load_yaml, loads_yaml
+from flexdyn.io import load_yaml, loads_yaml, yamlio
 
 
 @pytest.mark.parametrize(
@@ -79,3 +80,33 @@ def test_missing_file():
 def test_unsafe_tags_rejected():
     with pytest.raises(InputError):
         loads_yaml("x: !!python/object/apply:os.system ['echo hi']")
+
+
+def _pure(text):
+    return yaml.load(text, Loader=yamlio.FlexdynLoader)
+
+
+@pytest.mark.skipif(yamlio._FastLoader is None, reason="PyYAML without libyaml")
+def test_libyaml_path_loads_every_bundled_file_as_the_pure_python_loader_does():
+    """The libyaml-based loader (used first, for speed) must give exactly the documents the
+    pure-Python FlexdynLoader gives -- YAML 1.2 numbers and booleans included -- on every
+    YAML file shipped in examples/ and docs/."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    files = sorted(root.glob("examples/**/*.yaml")) + sorted(root.glob("docs/**/*.yaml"))
+    assert len(files) > 10
+    for f in files:
+        text = f.read_text(encoding="utf-8")
+        fast = yaml.load(text, Loader=yamlio._FastLoader)
+        assert fast == _pure(text), f
+
+
+@pytest.mark.skipif(yamlio._FastLoader is None, reason="PyYAML without libyaml")
+def test_libyaml_path_keeps_the_schema_and_duplicate_keys():
+    text = "a: 1.0e4\nb: 010\nc: yes\nd: 1_000\ne: .inf\nf: TRUE\ng: 0x10\nh: 1:30\n"
+    assert yaml.load(text, Loader=yamlio._FastLoader) == {
+        "a": 1.0e4, "b": 10, "c": "yes", "d": "1_000", "e": float("inf"), "f": True,
+        "g": "0x10", "h": "1:30"}
+    with pytest.raises(yaml.YAMLError, match="duplicate key 'a'"):
+        yaml.load("a: 1\na: 2\n", Loader=yamlio._FastLoader)

@@ -35,20 +35,25 @@ class FlexdynLoader(yaml.SafeLoader):
     """``yaml.SafeLoader`` with YAML 1.2 floats and duplicate-key detection."""
 
     def construct_mapping(self, node, deep=False):  # noqa: D102 - PyYAML hook
-        if isinstance(node, yaml.MappingNode):
-            seen = {}
-            for key_node, _ in node.value:
-                key = self.construct_object(key_node, deep=True)
-                try:
-                    hash(key)
-                except TypeError:
-                    continue
-                if key in seen:
-                    line = key_node.start_mark.line + 1
-                    raise yaml.constructor.ConstructorError(
-                        None, None, f"duplicate key '{key}' (line {line})", key_node.start_mark)
-                seen[key] = True
-        return super().construct_mapping(node, deep=deep)
+        return _unique_mapping(self, node, deep)
+
+
+def _unique_mapping(loader, node, deep):
+    """``SafeConstructor.construct_mapping`` refusing duplicate keys."""
+    if isinstance(node, yaml.MappingNode):
+        seen = {}
+        for key_node, _ in node.value:
+            key = loader.construct_object(key_node, deep=True)
+            try:
+                hash(key)
+            except TypeError:
+                continue
+            if key in seen:
+                line = key_node.start_mark.line + 1
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key '{key}' (line {line})", key_node.start_mark)
+            seen[key] = True
+    return yaml.constructor.SafeConstructor.construct_mapping(loader, node, deep=deep)
 
 
 # YAML 1.2 core schema for numbers and booleans: drop PyYAML's YAML 1.1 resolvers for
@@ -96,6 +101,23 @@ FlexdynLoader.add_constructor("tag:yaml.org,2002:int", _construct_int)
 FlexdynLoader.add_constructor("tag:yaml.org,2002:float", _construct_float)
 FlexdynLoader.add_constructor("tag:yaml.org,2002:bool", _construct_bool)
 
+if getattr(yaml, "__with_libyaml__", False):
+    class _FastLoader(yaml.CSafeLoader):
+        """:class:`FlexdynLoader`'s schema on libyaml's parser (about ten times faster on
+        long model files); a document it refuses is parsed again by
+        :class:`FlexdynLoader`, whose messages are the ones flexdyn reports."""
+
+        def construct_mapping(self, node, deep=False):  # noqa: D102 - PyYAML hook
+            return _unique_mapping(self, node, deep)
+
+    _FastLoader.yaml_implicit_resolvers = FlexdynLoader.yaml_implicit_resolvers
+    for _tag, _fn in (("tag:yaml.org,2002:int", _construct_int),
+                      ("tag:yaml.org,2002:float", _construct_float),
+                      ("tag:yaml.org,2002:bool", _construct_bool)):
+        _FastLoader.add_constructor(_tag, _fn)
+else:  # pragma: no cover - PyYAML built without libyaml
+    _FastLoader = None
+
 #: the YAML 1.1 number forms that are strings here (used for a hint in error messages)
 YAML11_NUMBER = re.compile(r"^[-+]?(?:0[xob][0-9a-fA-F_]+|[0-9][0-9_]*_[0-9_.eE+-]*"
                            r"|[0-9]+(?::[0-5]?[0-9])+(?:\.[0-9_]*)?)$")
@@ -139,15 +161,24 @@ def loads_yaml(text: str, *, source: str = "<string>") -> Any:
     """
     from flexdyn.limits import MAX_YAML_NODES
 
-    loader = FlexdynLoader(text)
+    if _FastLoader is not None:
+        try:
+            return _load(_FastLoader, text, source, MAX_YAML_NODES)
+        except (InputError, yaml.YAMLError, RecursionError):
+            pass            # the pure-Python parser below gives the message
+    return _load(FlexdynLoader, text, source, MAX_YAML_NODES)
+
+
+def _load(cls, text, source, max_nodes):
+    loader = cls(text)
     try:
         node = loader.get_single_node()
         if node is None:
             return None
-        if _expanded_size(node, MAX_YAML_NODES) > MAX_YAML_NODES:
+        if _expanded_size(node, max_nodes) > max_nodes:
             raise InputError(f"the document expands (aliases included) to more than "
-                             f"{MAX_YAML_NODES} nodes; flexdyn's limit on the size of a YAML "
-                             f"document is {MAX_YAML_NODES} nodes", source=source)
+                             f"{max_nodes} nodes; flexdyn's limit on the size of a YAML "
+                             f"document is {max_nodes} nodes", source=source)
         return loader.construct_document(node)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
