@@ -166,8 +166,10 @@ def load_model(path: str | Path):
         One line naming the file, the element and the field.
     """
     data = load_yaml(path)
-    from flexdyn.model.structure_file import is_structure_data, structure_from_dict
+    if file_kind(data) == "structure":
+        # (imported here: structure files are validated by pydantic, whose import costs
+        # a chain command about 0.3 s)
+        from flexdyn.model.structure_file import structure_from_dict
 
-    if is_structure_data(data):
         return structure_from_dict(data, source=str(path))
     return chain_from_dict(data, source=str(path))

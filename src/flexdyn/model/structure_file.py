@@ -29,7 +29,7 @@ from flexdyn.io.schema import NonNeg, Real, StrictModel
 from flexdyn.model.schema import AnalysesSpec, ElementSpec, _message
 from flexdyn.model.structure import SUPPORT_KINDS, Member, Node, Structure
 
-__all__ = ["StructureFile", "structure_from_dict", "is_structure_data"]
+__all__ = ["StructureFile", "structure_from_dict"]
 
 
 class NodeSpec(StrictModel):
@@ -58,11 +58,6 @@ class StructureFile(StrictModel):
     members: Annotated[list[MemberSpec], Field(min_length=1)]
     supports: dict[str, Literal[SUPPORT_KINDS]] | None = None
     analyses: AnalysesSpec | None = None
-
-
-def is_structure_data(data) -> bool:
-    """Whether a parsed model file is a structure file (it has ``nodes`` or ``members``)."""
-    return isinstance(data, dict) and ("nodes" in data or "members" in data)
 
 
 def _where(loc, data):
