@@ -40,6 +40,13 @@ def _amax(a):
     return float(np.max(np.abs(a))) if np.size(a) else 0.0
 
 
+def _s2max(lap):
+    """``max |s|^2`` of a batch (a scalar for a batch of one, without numpy's
+    reductions)."""
+    s2 = lap.s2
+    return abs(complex(s2[0])) if s2.shape == (1,) else _amax(s2)
+
+
 class _Damping:
     """Kelvin-Voigt ``eta`` (every modulus times ``1 + eta s``) and viscous ``c`` per length
     (mass term ``rho s^2 + c s``), shared by the fields."""
@@ -122,6 +129,15 @@ class BendingField(_Damping):
                                    bound=bound)
 
     def phase(self, lap, L):
+        if not self.damped:         # (the form's decisions ask this often: scalars)
+            s2 = _s2max(lap)
+            m, EIm = abs(self.rhoA) * s2, abs(self.EI)
+            lam = L * (m / EIm) ** 0.25
+            if self.timoshenko:
+                if math.isfinite(self.kGA):
+                    lam = max(lam, L * math.sqrt(m / abs(self.kGA)))
+                lam = max(lam, L * math.sqrt(abs(self.rhoI) * s2 / EIm))
+            return lam
         EI, kGA, mass, rot = self.terms(lap)
         m = _amax(mass)
         EIm = float(np.min(np.abs(EI))) if np.ndim(EI) else abs(EI)
@@ -164,6 +180,8 @@ class BendingField(_Damping):
         """The field whose constants :meth:`group_bound` uses for a run of ``a`` and ``b``
         (smallest stiffnesses, largest inertias): ``group_bound(fields, lengths)`` equals
         ``group_bound([worst of fields], [sum of lengths])``."""
+        if a.EI <= b.EI and a.rhoA >= b.rhoA and a.kGA <= b.kGA and a.rhoI >= b.rhoI:
+            return a            # (the common case along a run: no new object)
         return replace(a, EI=min(a.EI, b.EI), rhoA=max(a.rhoA, b.rhoA),
                        kGA=min(a.kGA, b.kGA), rhoI=max(a.rhoI, b.rhoI))
 
@@ -176,11 +194,15 @@ class BendingField(_Damping):
         member with the smallest stiffnesses and the largest inertias of the run, bounded
         below as in :mod:`flexdyn.tmm.uniform`.
         """
-        length = float(sum(lengths))
-        EI = min(f.EI for f in fields)
-        rhoA = max(f.rhoA for f in fields)
-        kGA = min(f.kGA for f in fields)
-        rhoI = max(f.rhoI for f in fields)
+        if len(fields) == 1:
+            f = fields[0]
+            length, EI, rhoA, kGA, rhoI = float(lengths[0]), f.EI, f.rhoA, f.kGA, f.rhoI
+        else:
+            length = float(sum(lengths))
+            EI = min(f.EI for f in fields)
+            rhoA = max(f.rhoA for f in fields)
+            kGA = min(f.kGA for f in fields)
+            rhoI = max(f.rhoI for f in fields)
         m = rhoA * s2abs
         if length * (m / EI) ** 0.25 > 1.0:
             return False
@@ -238,6 +260,8 @@ class RodField(_Damping):
         return rod_transfer(EA=EA, mass_term=mass, length=L, bound=bound)
 
     def phase(self, lap, L):
+        if not self.damped:
+            return L * math.sqrt(abs(self.rho) * _s2max(lap) / abs(self.EA))
         EA, mass = self.terms(lap)
         EAm = float(np.min(np.abs(EA))) if np.ndim(EA) else abs(EA)
         return L * math.sqrt(_amax(mass) / EAm)
@@ -249,6 +273,8 @@ class RodField(_Damping):
     @staticmethod
     def worst(a, b):
         """See :meth:`BendingField.worst`."""
+        if a.EA <= b.EA and a.rho >= b.rho:
+            return a
         return replace(a, EA=min(a.EA, b.EA), rho=max(a.rho, b.rho))
 
     @staticmethod

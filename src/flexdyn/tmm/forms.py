@@ -131,7 +131,7 @@ class _Run:
                 self.length + m.length)
 
     def accepts(self, m, s2max):
-        if self.members and _structure(self.members[0]) != _structure(m):
+        if self.members and self._structure != _structure(m):
             return False
         worst, length = self._next = (m, *self._with(m))[1:]
         self._for = m
@@ -140,6 +140,8 @@ class _Run:
     def append(self, m):
         self.worst, self.length = self._next if getattr(self, "_for", None) is m else \
             self._with(m)
+        if not self.members:
+            self._structure = _structure(m)
         self.members.append(m)
 
 
