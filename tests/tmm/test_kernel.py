@@ -90,3 +90,27 @@ def test_kernel_is_opt_in(monkeypatch):
     monkeypatch.setenv("FLEXDYN_KERNEL", "auto")
     assert kernel.enabled(kernel.MIN_OPS - 1) is False
     assert kernel.enabled(kernel.MIN_OPS) is kernel.available()
+
+
+@pytest.mark.slow
+def test_kernel_results_do_not_depend_on_the_number_of_threads(monkeypatch):
+    """The compiled driver splits the frequencies into one chunk per thread: counts,
+    certainty, margins and the characteristic function must be bit-identical with 1, 2
+    and 5 threads (each frequency is computed alone; a shared scratch array between
+    threads would make them differ)."""
+    from flexdyn.tmm import _kernel_impl as K
+
+    monkeypatch.setenv("FLEXDYN_KERNEL", "numba")
+    kernel_plan.cache_clear()
+    prog = _random_chain(300, 11).program
+    omega = np.linspace(1.0, 4000.0, 37)
+    plan = kernel_plan(prog, float(omega.max() ** 2), 0)
+    assert plan is not None
+    d, encl, encr, m, nr, rowsl, rowsr, AL, AR = plan
+    for bound in (False, True):
+        runs = [K.run(omega, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound, t)
+                for t in (1, 2, 5)]
+        for r in runs[1:]:
+            for a, b in zip(runs[0], r):
+                np.testing.assert_array_equal(a, b)
+    kernel_plan.cache_clear()

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 U = 2.0**-53
 SAFETY = 2.0
@@ -410,6 +410,140 @@ def rod_transfer(EA, rho, L, w, bound):
     return T, E
 
 
+@njit(cache=True)
+def _rows_into(c0, c1, c2, c3, alpha, beta, phi, g, T, R):
+    """:func:`_rows` into ``T`` with the scratch ``R`` (no allocation)."""
+    ap = alpha * phi
+    R[0, 0] = c0 + c2 * ap
+    R[0, 1] = c1 + c3 * (ap + beta)
+    R[0, 2] = c2
+    R[0, 3] = c1 * phi + c3 * (phi * ap + g * 1.0)
+    R[1, 0] = g * c3 * alpha
+    R[1, 1] = c0 + c2 * beta
+    R[1, 2] = c1 + c3 * beta
+    R[1, 3] = g * c2
+    R[2, 0] = g * c2 * alpha
+    R[2, 1] = c1 * beta + c3 * (beta * beta + g * alpha)
+    R[2, 2] = c0 + c2 * beta
+    R[2, 3] = g * c1 + g * c3 * (ap + beta)
+    R[3, 0] = c1 * alpha + c3 * alpha * ap
+    R[3, 1] = c2 * alpha
+    R[3, 2] = c3 * alpha
+    R[3, 3] = c0 + c2 * ap
+    for i in range(4):
+        pi_ = i if i < 2 else 5 - i          # [w, psi, M, V] rows -> [w, psi, V, M]
+        for j in range(4):
+            pj = j if j < 2 else 5 - j
+            T[pi_, pj] = R[i, j]
+
+
+@njit(cache=True)
+def bend_transfer_into(EI, rhoA, kGA, rhoI, L, w, bound, T, E, M, R):
+    """:func:`bend_transfer` into ``T`` and ``E`` (scratch ``M``, ``R``; no allocation)."""
+    alpha = -rhoA * w * w * L**4 / EI
+    beta = -rhoI * w * w * L * L / EI
+    phi = 0.0 if not math.isfinite(kGA) else EI / (kGA * L * L)
+    s1 = beta + alpha * phi
+    s0 = -alpha * (1.0 + beta * phi)
+    c0, c1, c2, c3 = _coefs(s0, s1)
+    _rows_into(c0, c1, c2, c3, alpha, beta, phi, -1.0, T, R)
+    if bound:
+        aa, ab, af = abs(alpha), abs(beta), abs(phi)
+        s0a, s1a = aa * (1.0 + ab * af), ab + aa * af
+        m0, m1, m2, m3 = _coefs(s0a, s1a)
+        _rows_into(m0, m1, m2, m3, aa, ab, af, 1.0, M, R)
+        r = math.sqrt(0.5 * (s1a + math.sqrt(s1a * s1a + 4.0 * s0a)))
+        a = max(1.0 + af, 1.0 + ab, aa, 1.0)
+        rem = 2.0 * max(r, 1.0) ** 3 * r**_NS / 6.2e23 * a**3
+        for i in range(4):
+            for j in range(4):
+                E[i, j] = SAFETY * 40.0 * U * M[i, j] + rem
+    S0, S1, S2, S3 = L, 1.0, EI / (L * L), EI / L
+    for i in range(4):
+        si = S0 if i == 0 else (S1 if i == 1 else (S2 if i == 2 else S3))
+        for j in range(4):
+            sj = S0 if j == 0 else (S1 if j == 1 else (S2 if j == 2 else S3))
+            T[i, j] = T[i, j] * si / sj
+            if bound:
+                E[i, j] = E[i, j] * si / sj + 4.0 * SAFETY * U * abs(T[i, j])
+
+
+@njit(cache=True)
+def group_transfer(ip, fp, io, fo, d, w, bound, Mx, Ex, B4, E4, M4, R4, tmp, tmpE):
+    """Transfer matrix ``T`` (2d x 2d over [u; f]) of a group of members encoded at
+    ``(io, fo)`` -- the product of the members' :func:`member_matrices` -- and its bound
+    ``ET`` (``|T_m| ET + E_m |T| + E_m ET + gamma |T_m| |T|`` per factor, as in
+    :meth:`flexdyn.tmm.groups.GroupTransfers`), with scratch arrays and no allocation per
+    member."""
+    nm = ip[io]
+    nf = ip[io + 1]
+    n2 = 2 * d
+    T = np.eye(n2)
+    ET = np.zeros((n2, n2))
+    g = gamma(2 * d + 1)
+    off = fo
+    for mi in range(nm):
+        _member_transfer_into(ip, fp, io + 1, off, d, w, bound, Mx, Ex, B4, E4, M4, R4)
+        for i in range(n2):
+            for j in range(n2):
+                acc = 0.0
+                acce = 0.0
+                for p in range(n2):
+                    a = Mx[i, p]
+                    t = T[p, j]
+                    acc += a * t
+                    if bound:
+                        at = abs(t)
+                        acce += abs(a) * (ET[p, j] + g * at) + Ex[i, p] * (at + ET[p, j])
+                tmp[i, j] = acc
+                tmpE[i, j] = acce
+        for i in range(n2):
+            for j in range(n2):
+                T[i, j] = tmp[i, j]
+                ET[i, j] = tmpE[i, j]
+        off += 1 + 5 * nf
+    return T, ET
+
+
+@njit(cache=True)
+def _member_transfer_into(ip, fp, io, fo, d, w, bound, Mx, Ex, B4, E4, M4, R4):
+    """:func:`member_matrices` with ``transfer=True`` into ``Mx``, ``Ex``."""
+    nf = ip[io]
+    n2 = 2 * d
+    for i in range(n2):
+        for j in range(n2):
+            Mx[i, j] = 0.0
+            Ex[i, j] = 0.0
+    L = fp[fo]
+    for k in range(nf):
+        t = ip[io + 1 + 4 * k]
+        i0 = ip[io + 3 + 4 * k]
+        i1 = ip[io + 4 + 4 * k]
+        base = fo + 1 + 5 * k
+        sign = fp[base]
+        p1, p2, p3, p4 = fp[base + 1], fp[base + 2], fp[base + 3], fp[base + 4]
+        if t == F_BEND:
+            bend_transfer_into(p1, p2, p3, p4, L, w, bound, B4, E4, M4, R4)
+            for a in range(4):
+                ia = i0 if a == 0 else (i1 if a == 1 else (d + i0 if a == 2 else d + i1))
+                sa = sign if (a == 1 or a == 3) else 1.0
+                for b in range(4):
+                    ib = i0 if b == 0 else (i1 if b == 1 else (d + i0 if b == 2 else d + i1))
+                    sb = sign if (b == 1 or b == 3) else 1.0
+                    Mx[ia, ib] = B4[a, b] * sa * sb
+                    Ex[ia, ib] = E4[a, b] if bound else 0.0
+        else:
+            B, EB = rod_transfer(p1, p2, L, w, bound)
+            Mx[i0, i0] = B[0, 0]
+            Mx[i0, d + i0] = B[0, 1]
+            Mx[d + i0, i0] = B[1, 0]
+            Mx[d + i0, d + i0] = B[1, 1]
+            Ex[i0, i0] = EB[0, 0]
+            Ex[i0, d + i0] = EB[0, 1]
+            Ex[d + i0, i0] = EB[1, 0]
+            Ex[d + i0, d + i0] = EB[1, 1]
+
+
 # ---------------------------------------------------------------- member assembly
 @njit(cache=True)
 def member_matrices(ip, fp, io, fo, d, w, bound, transfer):
@@ -518,6 +652,15 @@ def sweep(codes, ioff, foff, ip, fp, stop, rows, d, w, bound, Ah, Bh, Eh, dims):
     Eh[0, :, :] = 0.0
     fwd = np.zeros((nq, nq))
     since = 0
+    # scratch of the groups' products (no allocation per member)
+    Mx = np.zeros((2 * d, 2 * d))
+    Ex = np.zeros((2 * d, 2 * d))
+    tmp = np.zeros((2 * d, 2 * d))
+    tmpE = np.zeros((2 * d, 2 * d))
+    B4 = np.zeros((4, 4))
+    E4 = np.zeros((4, 4))
+    M4 = np.zeros((4, 4))
+    R4 = np.zeros((4, 4))
     for k in range(stop):
         code = codes[k]
         io = ioff[k]
@@ -628,20 +771,8 @@ def sweep(codes, ioff, foff, ip, fp, stop, rows, d, w, bound, Ah, Bh, Eh, dims):
             logdet += l_
             sign *= s_
         elif code == GROUP:
-            nm = ip[io]
-            nf = ip[io + 1]
-            T = np.eye(2 * d)
-            ET = np.zeros((2 * d, 2 * d))
-            off = fo
-            for mi in range(nm):
-                Tm, Em, j_, o_, l_, s_ = member_matrices(ip, fp, io + 1, off, d, w, bound,
-                                                         True)
-                if bound:
-                    aTm, aT = np.abs(Tm), np.abs(T)
-                    ET = _mm(aTm, ET) + _mm(Em, aT) + _mm(Em, ET) + \
-                        gamma(2 * d + 1) * _mm(aTm, aT)
-                T = _mm(Tm, T)
-                off += 1 + 5 * nf
+            T, ET = group_transfer(ip, fp, io, fo, d, w, bound, Mx, Ex, B4, E4, M4, R4,
+                                   tmp, tmpE)
             K, G, ns, fwd, since = _try_full(K, G, d, bound, Ah, Bh, Eh, dims, ns, fwd,
                                             since)
             if G.shape[1] == d and _is_eye(G):
@@ -1078,16 +1209,33 @@ def _release_aug(K, G, dof, Z, ez, d, bound, Ah, Bh, Eh, dims, ns, fwd, since):
 
 
 # ------------------------------------------------------------------------- driver
-@njit(cache=True)
-def run(omega, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound):
+@njit(cache=True, parallel=True)
+def run(omega, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound, nthreads):
     """Counts at every ``omega``: the left sweep to node ``m``, the right (mirrored) one to
-    node ``nr``, the meeting pivot ``AL^T K_L AL + AR^T K_R AR``."""
+    node ``nr``, the meeting pivot ``AL^T K_L AL + AR^T K_R AR``.
+
+    The frequencies are independent: they are split into one contiguous chunk per thread
+    (each with its own error-history scratch), so the results do not depend on the
+    number of threads or their scheduling."""
     n = omega.shape[0]
     counts = np.zeros(n, dtype=np.int64)
     certain = np.ones(n, dtype=np.bool_)
     ratio = np.zeros(n)
     fsign = np.ones(n)
     flog = np.zeros(n)
+    nchunk = max(min(n, nthreads), 1)
+    for c in prange(nchunk):
+        lo = (c * n) // nchunk
+        hi = ((c + 1) * n) // nchunk
+        _run_chunk(omega, lo, hi, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound,
+                   counts, certain, ratio, fsign, flog)
+    return counts, certain, ratio, fsign, flog
+
+
+@njit(cache=True)
+def _run_chunk(omega, lo, hi, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound, counts,
+               certain, ratio, fsign, flog):
+    """:func:`run` for ``omega[lo:hi]``, results written in place."""
     codesl, ioffl, foffl, ipl, fpl = encl
     codesr, ioffr, foffr, ipr, fpr = encr
     AhL = np.zeros((MAXSTEPS, NQ, NQ))
@@ -1098,7 +1246,7 @@ def run(omega, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound):
     BhR = np.zeros((MAXSTEPS, NQ, NQ))
     EhR = np.zeros((2 * MAXSTEPS, NQ, NQ))
     dimsR = np.zeros((MAXSTEPS, 4), dtype=np.int64)
-    for i in range(n):
+    for i in range(lo, hi):
         w = omega[i]
         KL, GL, cL, okL, rL, lL, sL, pL, psL, nsL, fwL = sweep(codesl, ioffl, foffl, ipl, fpl,
                                                              m, rowsl, d, w, bound, AhL, BhL,
@@ -1137,4 +1285,3 @@ def run(omega, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound):
         ratio[i] = max(rL, rR, r)
         fsign[i] = sL * sR * s * psL * psR
         flog[i] = lL + lR + la - pL - pR
-    return counts, certain, ratio, fsign, flog

@@ -177,7 +177,10 @@ def count_batch(plan, omega, *, bound):
     K = _compiled()
     (d, encl, encr, m, nr, rowsl, rowsr, AL, AR) = plan
     omega = np.ascontiguousarray(omega, dtype=float)
-    return K.run(omega, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bool(bound))
+    import numba
+
+    return K.run(omega, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bool(bound),
+                 numba.get_num_threads())
 
 
 __all__ += ["Unsupported"]
