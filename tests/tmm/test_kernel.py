@@ -9,7 +9,7 @@ divergence of the kernel's primitives, its rounding-error bounds or its encoding
 program (a dropped point element, a wrong member form, a mirrored sweep that meets at
 the wrong node).
 
-Slow: the first use of the kernel compiles it (about two CPU minutes, then cached).
+Slow: the first use of the kernel compiles it (about four CPU minutes, then cached).
 """
 
 from __future__ import annotations
@@ -84,7 +84,7 @@ def test_kernel_frequencies_equal_the_numpy_path(name, monkeypatch):
 
 
 def test_kernel_is_opt_in(monkeypatch):
-    """Default: never compile unasked (its first compile costs about two CPU minutes)."""
+    """Default: never compile unasked (its first compile costs about four CPU minutes)."""
     monkeypatch.delenv("FLEXDYN_KERNEL", raising=False)
     assert kernel.enabled(10**6) is False
     monkeypatch.setenv("FLEXDYN_KERNEL", "auto")

@@ -12,6 +12,14 @@ frequency below the bound is missed and none is spurious. An end whose count is 
 certain is moved outward until it is (the enclosure is widened, honestly, and the
 certificate says so). Rigid-body (zero-frequency) modes are counted from the chain's
 kinematics and checked against the certified count just above zero.
+
+Two strategies, chosen by the work of a round (brackets x points x operations, see
+:data:`LEAN_WORK`): for small programs a round's overhead dominates, so rounds are fat
+(8-sections of the count, every enclosure end tried at six distances at once); for long
+chains asked for many modes each evaluation is costly, so the search is lean (the
+isolation cut at the ``count`` asked for, bisection, Illinois to the last digits, and each
+end certified where its margin ratio predicts, :func:`flexdyn.roots.real.certify_brackets`
+with ``lean=True``). Either way only certified counts make the enclosures.
 """
 
 from __future__ import annotations

@@ -10,7 +10,9 @@ entrywise screen for intermediate pivots, the exact backward pass for the final 
 for any pivot the screen cannot certify) -- so the two paths agree to rounding, which a
 test checks. It returns, per frequency, the Wittrick-Williams count, whether it is
 certain, the margin ratio, and the sign and ``log|F|`` of the entire characteristic
-function (for the Illinois refinement).
+function (for the Illinois refinement). The frequencies of a call are split into one
+contiguous chunk per thread (numba's threads, ``NUMBA_NUM_THREADS``); each frequency is
+computed alone, so the results do not depend on the threads.
 
 Programs it does not cover (parallel elements, rigidly carried DOFs, damping, impedances
 with internal modes) stay on the numpy path. The kernel is opt-in (``FLEXDYN_KERNEL=numba``
@@ -43,7 +45,7 @@ def enabled(n_ops: int = MIN_OPS) -> bool:
     = ``numpy`` (default: never), ``numba`` (always where it applies), ``auto`` (programs
     of at least :data:`MIN_OPS` operations) -- when numba is installed.
 
-    The kernel is opt-in: its first use compiles it (about two CPU minutes, then cached on
+    The kernel is opt-in: its first use compiles it (about four CPU minutes, then cached on
     disk), which no command should spend unasked.
     """
     import os
