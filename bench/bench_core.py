@@ -128,6 +128,13 @@ def row(case, t, err, t_peer, err_peer):
 
 def main():
     quick = "--quick" in sys.argv
+    try:
+        import numba
+        threads = numba.config.NUMBA_NUM_THREADS
+    except ImportError:  # pragma: no cover
+        threads = "-"
+    print(f"compiled kernel threads: {threads}; peer: eigsh with "
+          f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}")
     print(f"{'case':48s} {'time [s]':>9s} {'error':>10s} {'peer [s]':>9s} {'peer err':>10s} "
           f"{'ratio':>7s}")
     with tempfile.TemporaryDirectory() as tmp:
