@@ -55,6 +55,9 @@ ILLINOIS_TAIL = 0.2
 #: brackets x points x operations per round above which evaluations cost more than a
 #: round's overhead and the lean strategy (fewer points, more rounds) is used
 LEAN_WORK = 20_000
+#: ... where Illinois leaves only this fraction of the brackets to the count's k-section
+#: (1000-member chain, 100 modes: 2445 evaluations with 0.2, 2238 with 0.05)
+LEAN_TAIL = 0.05
 
 #: largest wave phase (rad) of a member for which double precision can certify counts
 PHASE_LIMIT = 1e11
@@ -301,7 +304,7 @@ def natural_frequencies(chain, *, count: int | None = None, omega_max: float | N
         # costly evaluations: three rounds of bisection on the count (width / 8), Illinois
         # to the last digits, the count's k-section for the few it leaves
         brackets = refine_by_count(fast, brackets, rtol=1e-3, max_rounds=3, points=1)
-        brackets = illinois(value, brackets, rtol=rtol, tail=ILLINOIS_TAIL)
+        brackets = illinois(value, brackets, rtol=rtol, tail=LEAN_TAIL)
     else:
         # two rounds of 8-section on the count (width / 81) make the value nearly linear
         # in each bracket, so that Illinois converges superlinearly from the start
