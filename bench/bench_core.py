@@ -19,7 +19,8 @@ Cases (one run, same machine, best of ``REPEAT``):
    from each value;
 5. a 1e5-point frequency response of the 1000-member chain (library call).
 
-Run: ``python bench/run_all.py core`` (``--quick``: cases 2-4 only).
+Run: ``python bench/run_all.py core`` (``--quick``: cases 2-4 only; ``BENCH_NO_KERNEL=1``:
+without the compiled kernel, e.g. to measure an older version through ``PYTHONPATH``).
 """
 
 from __future__ import annotations
@@ -144,7 +145,8 @@ def main():
             (tmp / "chain1000.yaml").write_text(yaml.safe_dump(d))
             chain = chain_from_dict(d)
             t_fe, w_fe = sparse_fe(chain, 100, per_member=2)
-            for mode in ("numpy", "numba"):
+            modes = ("numpy",) if os.environ.get("BENCH_NO_KERNEL") else ("numpy", "numba")
+            for mode in modes:
                 t, out = command(["frequencies", str(tmp / "chain1000.yaml"), "--count", "100",
                                   "--json"], {"FLEXDYN_KERNEL": mode}, repeat=1)
                 if mode == "numpy":      # the 60-digit checks: modes 1, 11, ..., 91
