@@ -320,63 +320,13 @@ def _coefs(s0, s1):
 
 
 @njit(cache=True)
-def _rows(c0, c1, c2, c3, alpha, beta, phi, g, T):
-    """:func:`flexdyn.tmm.uniform._rows`, written into T in [w, psi, V, M] order."""
-    ap = alpha * phi
-    perm = (0, 1, 3, 2)
-    R = np.empty((4, 4))
-    R[0, 0] = c0 + c2 * ap
-    R[0, 1] = c1 + c3 * (ap + beta)
-    R[0, 2] = c2
-    R[0, 3] = c1 * phi + c3 * (phi * ap + g * 1.0)
-    R[1, 0] = g * c3 * alpha
-    R[1, 1] = c0 + c2 * beta
-    R[1, 2] = c1 + c3 * beta
-    R[1, 3] = g * c2
-    R[2, 0] = g * c2 * alpha
-    R[2, 1] = c1 * beta + c3 * (beta * beta + g * alpha)
-    R[2, 2] = c0 + c2 * beta
-    R[2, 3] = g * c1 + g * c3 * (ap + beta)
-    R[3, 0] = c1 * alpha + c3 * alpha * ap
-    R[3, 1] = c2 * alpha
-    R[3, 2] = c3 * alpha
-    R[3, 3] = c0 + c2 * ap
-    for i in range(4):
-        for j in range(4):
-            T[perm[i], perm[j]] = R[i, j]
-
-
-@njit(cache=True)
 def bend_transfer(EI, rhoA, kGA, rhoI, L, w, bound):
     """Transfer matrix (4x4, [w, psi, V, M]) of a short bending piece and its bound --
-    :func:`flexdyn.tmm.uniform.short_transfer`."""
-    alpha = -rhoA * w * w * L**4 / EI
-    beta = -rhoI * w * w * L * L / EI
-    phi = 0.0 if not math.isfinite(kGA) else EI / (kGA * L * L)
-    s1 = beta + alpha * phi
-    s0 = -alpha * (1.0 + beta * phi)
-    c0, c1, c2, c3 = _coefs(s0, s1)
+    :func:`flexdyn.tmm.uniform.short_transfer` (:func:`bend_transfer_into` on new arrays)."""
     T = np.empty((4, 4))
-    _rows(c0, c1, c2, c3, alpha, beta, phi, -1.0, T)
     E = np.zeros((4, 4))
-    if bound:
-        aa, ab, af = abs(alpha), abs(beta), abs(phi)
-        s0a, s1a = aa * (1.0 + ab * af), ab + aa * af
-        m0, m1, m2, m3 = _coefs(s0a, s1a)
-        M = np.empty((4, 4))
-        _rows(m0, m1, m2, m3, aa, ab, af, 1.0, M)
-        r = math.sqrt(0.5 * (s1a + math.sqrt(s1a * s1a + 4.0 * s0a)))
-        a = max(1.0 + af, 1.0 + ab, aa, 1.0)
-        rem = 2.0 * max(r, 1.0) ** 3 * r**_NS / 6.2e23 * a**3
-        for i in range(4):
-            for j in range(4):
-                E[i, j] = SAFETY * 40.0 * U * M[i, j] + rem
-    S = np.array([L, 1.0, EI / (L * L), EI / L])
-    for i in range(4):
-        for j in range(4):
-            T[i, j] = T[i, j] * S[i] / S[j]
-            if bound:
-                E[i, j] = E[i, j] * S[i] / S[j] + 4.0 * SAFETY * U * abs(T[i, j])
+    bend_transfer_into(EI, rhoA, kGA, rhoI, L, w, bound, T, E, np.empty((4, 4)),
+                       np.empty((4, 4)))
     return T, E
 
 
@@ -412,7 +362,8 @@ def rod_transfer(EA, rho, L, w, bound):
 
 @njit(cache=True)
 def _rows_into(c0, c1, c2, c3, alpha, beta, phi, g, T, R):
-    """:func:`_rows` into ``T`` with the scratch ``R`` (no allocation)."""
+    """:func:`flexdyn.tmm.uniform._rows`, written into T in [w, psi, V, M] order (scratch
+    ``R``, no allocation)."""
     ap = alpha * phi
     R[0, 0] = c0 + c2 * ap
     R[0, 1] = c1 + c3 * (ap + beta)
@@ -439,7 +390,9 @@ def _rows_into(c0, c1, c2, c3, alpha, beta, phi, g, T, R):
 
 @njit(cache=True)
 def bend_transfer_into(EI, rhoA, kGA, rhoI, L, w, bound, T, E, M, R):
-    """:func:`bend_transfer` into ``T`` and ``E`` (scratch ``M``, ``R``; no allocation)."""
+    """Transfer matrix (4x4, [w, psi, V, M]) of a short bending piece and its bound into
+    ``T`` and ``E`` (``E`` untouched without ``bound``; scratch ``M``, ``R``) --
+    :func:`flexdyn.tmm.uniform.short_transfer`."""
     alpha = -rhoA * w * w * L**4 / EI
     beta = -rhoI * w * w * L * L / EI
     phi = 0.0 if not math.isfinite(kGA) else EI / (kGA * L * L)
