@@ -106,3 +106,103 @@ def test_lean_certification_contains_every_root_and_stays_near_the_minimum(stiff
     assert np.all(rel[linear] <= 4 * B)
     assert widened == roots.size
     assert cnt.calls <= 6 * 2 * roots.size
+
+
+def test_misplaced_brackets_are_certified_outward_not_by_bisection_of_the_gap():
+    """Refined brackets just *below* their roots (by 1e-10 relative: the uncertified
+    count's rounding put them there, as in a 400-piece cantilever's 13th mode): every
+    enclosure still holds its root, the estimate is the certified end nearest the root
+    (within 2e-10), and the ends move outward in a few rounds (at most 8 calls per end;
+    certified bisection of the gap to the next bracket took about 40 sequential rounds
+    of 5 points). Catches: a wrong-side end left for the gap's bisection, a moved end
+    that loses its certified count, an estimate outside the enclosure."""
+    roots = np.cumsum(1.0 + np.arange(10) * 0.29)
+    cnt = PivotCounter(roots, 1e-12)
+    shift = 1.0 - 1e-10
+    brs = [Bracket(lower=float(r * shift * (1 - 4e-16)), upper=float(r * shift),
+                   multiplicity=1, index=i, estimate=float(r * shift))
+           for i, r in enumerate(roots)]
+    out, _ = certify_brackets(cnt, brs, lo=0.5, hi=roots[-1] + 1.0, j_lo=0,
+                              j_hi=roots.size, lean=True)
+    assert [b.index for b in out] == list(range(roots.size))
+    lower = np.array([b.lower for b in out])
+    upper = np.array([b.upper for b in out])
+    assert np.all((lower < roots) & (roots < upper))
+    values = np.array([b.value for b in out])
+    np.testing.assert_allclose(values, roots, rtol=2e-10)
+    assert np.all((lower <= values) & (values <= upper))
+    assert cnt.calls <= 8 * 2 * roots.size
+
+
+def _sin_exp(x):
+    """``(sign, log|f|)`` of ``f(x) = sin(x) exp(20 x)`` (values up to 1e800: only ratios
+    formed from the logarithms can interpolate them)."""
+    x = np.asarray(x, dtype=float)
+    return np.sign(np.sin(x)), np.log(np.abs(np.sin(x))) + 20.0 * x
+
+
+def test_brent_brackets_roots_to_the_last_digits_in_few_evaluations():
+    """Roots ``k pi`` of ``sin(x) exp(20 x)`` (closed form), brackets ``[k pi - 1.3,
+    k pi + 0.9]``: every result contains its root, is at most 4e-15 relative wide (plus
+    4 ulps), and Brent needs at most 19 evaluations per bracket (measured 18.0, as
+    ``scipy.optimize.brentq`` on the same function; Illinois 30.2). A wrong
+    interpolation formula would fall back to bisection (about 50 per bracket); a lost
+    bracket end would miss the root."""
+    from flexdyn.roots.real import brent, illinois
+
+    k = np.arange(1, 31)
+    roots = k * np.pi
+    brs = [Bracket(lower=float(r - 1.3), upper=float(r + 0.9), multiplicity=1, index=i)
+           for i, r in enumerate(roots)]
+    calls = {"brent": 0, "illinois": 0}
+
+    def counted(name):
+        def f(x):
+            calls[name] += np.size(x)
+            return _sin_exp(x)
+        return f
+
+    out = brent(counted("brent"), brs, rtol=4e-15)
+    lower = np.array([b.lower for b in out])
+    upper = np.array([b.upper for b in out])
+    assert np.all((lower <= roots) & (roots <= upper))
+    assert np.all(upper - lower <= 4e-15 * roots + 4 * np.spacing(roots))
+    illinois(counted("illinois"), brs, rtol=4e-15)
+    assert calls["brent"] <= 19 * roots.size
+    assert calls["brent"] < calls["illinois"]
+
+
+def test_brent_leaves_clusters_and_brackets_without_a_sign_change_alone():
+    """A cluster (multiplicity 2) and a bracket whose ends have the same sign come back
+    unchanged; the simple bracket next to them is refined (root pi)."""
+    from flexdyn.roots.real import brent
+
+    brs = [Bracket(lower=2.0, upper=4.0, multiplicity=1, index=0),
+           Bracket(lower=5.0, upper=7.0, multiplicity=2, index=1),
+           Bracket(lower=7.0, upper=7.5, multiplicity=1, index=3)]
+    out = brent(_sin_exp, brs)
+    assert out[1] == brs[1] and out[2] == brs[2]
+    assert out[0].lower <= np.pi <= out[0].upper and out[0].upper - out[0].lower < 1e-14
+
+
+def test_count_and_value_count_the_closed_form_roots_and_change_sign_at_each():
+    """A uniform cantilever in 7 pieces (reference: the roots of cos x cosh x = -1):
+    at points between and around its first 12 frequencies the combined sweep's count is
+    the number of roots below, ``F`` changes sign across every root and nowhere else, and
+    ``(sign, log|F|)`` equal those of ``real_characteristic`` (the same function in
+    another band's form: the Brent refinement mixes the two) to 1e-7 in ``log|F|`` (1e-6
+    from a root ``F`` is cancellation-limited: 3e-9 measured, a root shift of 3e-15)."""
+    n = 7
+    prog = Chain([Beam(length=1.0 / n, EI=1.0, mass_per_length=1.0)] * n,
+                 left="clamped", right="free").program
+    ref = cantilever_roots(12) ** 2
+    mids = np.concatenate([[0.5 * ref[0]], 0.5 * (ref[1:] + ref[:-1]),
+                           ref * (1 - 1e-6), ref * (1 + 1e-6)])
+    w = np.sort(mids)
+    c, sg, lg = prog.count_and_value(w)
+    np.testing.assert_array_equal(c, np.searchsorted(ref, w))
+    flips = sg[1:] * sg[:-1] < 0
+    np.testing.assert_array_equal(flips, np.diff(np.searchsorted(ref, w)) % 2 == 1)
+    s2, l2 = prog.real_characteristic(w)
+    np.testing.assert_array_equal(sg, s2)
+    np.testing.assert_allclose(lg, l2, rtol=0, atol=1e-7)

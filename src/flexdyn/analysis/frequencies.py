@@ -17,7 +17,8 @@ Two strategies, chosen by the work of a round (brackets x points x operations, s
 :data:`LEAN_WORK`): for small programs a round's overhead dominates, so rounds are fat
 (8-sections of the count, every enclosure end tried at six distances at once); for long
 chains asked for many modes each evaluation is costly, so the search is lean (the
-isolation cut at the ``count`` asked for, bisection, Illinois to the last digits, and each
+isolation cut at the ``count`` asked for, bisection, Brent's method to the last digits on
+the values the counts' sweeps yield as well (:meth:`Program.count_and_value`), and each
 end certified where its margin ratio predicts, :func:`flexdyn.roots.real.certify_brackets`
 with ``lean=True``). Either way only certified counts make the enclosures.
 """
@@ -29,7 +30,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from flexdyn.errors import InputError, ModelError, NumericalError
-from flexdyn.roots.real import bisect_by_count, certify_brackets, illinois, refine_by_count
+from flexdyn.roots.real import (bisect_by_count, brent, certify_brackets, illinois,
+                                refine_by_count)
 from flexdyn.tmm.laplace import Laplace
 
 __all__ = ["natural_frequencies", "NaturalFrequencies", "PHASE_LIMIT"]
@@ -55,8 +57,8 @@ ILLINOIS_TAIL = 0.2
 #: brackets x points x operations per round above which evaluations cost more than a
 #: round's overhead and the lean strategy (fewer points, more rounds) is used
 LEAN_WORK = 20_000
-#: ... where Illinois leaves only this fraction of the brackets to the count's k-section
-#: (1000-member chain, 100 modes: 2445 evaluations with 0.2, 2238 with 0.05)
+#: ... where Brent's method leaves only this fraction of the brackets to the count's
+#: k-section
 LEAN_TAIL = 0.05
 
 #: largest wave phase (rad) of a member for which double precision can certify counts
@@ -155,12 +157,18 @@ class NaturalFrequencies:
 
 
 def _counter(prog):
-    state = {"n": 0}
+    state = {"n": 0, "memo": None}
 
     def fast(w):
         w = np.asarray(w, dtype=float)
         state["n"] += w.size
-        return prog.count_below(w)
+        memo = state["memo"]
+        if memo is None:
+            return prog.count_below(w)
+        # lean: the count's sweep yields the characteristic value too; kept for Brent
+        c, sg, lg = prog.count_and_value(w)
+        memo.update(zip(w.tolist(), zip(sg.tolist(), lg.tolist())))
+        return c
 
     def certified(w, ratio=False, reevaluate=True):
         w = np.asarray(w, dtype=float)
@@ -169,8 +177,22 @@ def _counter(prog):
 
     def value(w):
         w = np.asarray(w, dtype=float)
-        state["n"] += w.size
-        return prog.real_characteristic(w)
+        memo = state["memo"]
+        if memo is None:
+            state["n"] += w.size
+            return prog.real_characteristic(w)
+        sg, lg = np.empty(w.shape), np.empty(w.shape)
+        new = []
+        for i, x in enumerate(w.tolist()):
+            if x in memo:
+                sg[i], lg[i] = memo[x]
+            else:
+                new.append(i)
+        if new:
+            new = np.asarray(new)
+            state["n"] += new.size
+            sg[new], lg[new] = prog.real_characteristic(w[new])
+        return sg, lg
 
     return fast, certified, value, state
 
@@ -295,16 +317,21 @@ def natural_frequencies(chain, *, count: int | None = None, omega_max: float | N
                                       bound=hi, evaluations=stats["n"], model_name=chain.name)
     # the upper end must be certain (it bounds the completeness statement)
     hi, j_hi = _certain_point(certified, hi, +1)
+    expected = min(j_hi - r, count) if count is not None else j_hi - r
+    if expected * SECTION * max(getattr(prog, "n_ops", 1), 1) > LEAN_WORK and \
+            hasattr(prog, "count_and_value"):
+        stats["memo"] = {}        # lean: keep the values the counts' sweeps yield
     brackets, _ = bisect_by_count(fast, lo, hi, rtol=1e-9, j_lo=r, j_hi=j_hi,
                                   isolate=True)
     if count is not None:
         brackets, hi, j_hi = _first(brackets, count, r, hi, j_hi, certified)
     lean = len(brackets) * SECTION * max(getattr(prog, "n_ops", 1), 1) > LEAN_WORK
     if lean:
-        # costly evaluations: three rounds of bisection on the count (width / 8), Illinois
-        # to the last digits, the count's k-section for the few it leaves
-        brackets = refine_by_count(fast, brackets, rtol=1e-3, max_rounds=3, points=1)
-        brackets = illinois(value, brackets, rtol=rtol, tail=LEAN_TAIL)
+        # costly evaluations: two rounds of bisection on the count (width / 4), Brent to
+        # the last digits (starting from the values the counts' sweeps kept), the
+        # count's k-section for the few it leaves
+        brackets = refine_by_count(fast, brackets, rtol=1e-3, max_rounds=2, points=1)
+        brackets = brent(value, brackets, rtol=rtol, tail=LEAN_TAIL)
     else:
         # two rounds of 8-section on the count (width / 81) make the value nearly linear
         # in each bracket, so that Illinois converges superlinearly from the start

@@ -24,7 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Bracket", "bisect_by_count", "illinois", "certify_brackets", "refine_by_count"]
+__all__ = ["Bracket", "bisect_by_count", "illinois", "brent", "certify_brackets",
+           "refine_by_count"]
 
 
 @dataclass(frozen=True)
@@ -35,7 +36,8 @@ class Bracket:
     upper: float
     multiplicity: int
     index: int
-    #: best estimate inside the enclosure (default: its midpoint)
+    #: best estimate (default: the enclosure's midpoint; one outside the enclosure is
+    #: replaced by the nearest end)
     estimate: float | None = None
     #: estimates of each of the ``multiplicity`` eigenvalues of a cluster (``None``: all
     #: at ``value``)
@@ -49,8 +51,9 @@ class Bracket:
 
     @property
     def value(self) -> float:
-        if self.estimate is not None and self.lower <= self.estimate <= self.upper:
-            return self.estimate
+        if self.estimate is not None:
+            # an estimate the certified counts put outside: the nearest certified end
+            return min(max(self.estimate, self.lower), self.upper)
         return 0.5 * (self.lower + self.upper)
 
     @property
@@ -195,6 +198,89 @@ def illinois(value, brackets, *, rtol: float = 4e-15, max_iter: int = 80,
     return out
 
 
+def brent(value, brackets, *, rtol: float = 4e-15, max_iter: int = 80, tail: float = 0.0):
+    """Refine isolated (multiplicity one) brackets by Brent's method, all brackets batched.
+
+    Brent's method (R. P. Brent, *Algorithms for Minimization without Derivatives*, 1973,
+    ch. 4; the form of Press et al., *Numerical Recipes*, 2nd ed., sec. 9.3, ``zbrent``):
+    inverse quadratic interpolation through the last three points, or the secant through
+    two, accepted only when it falls well inside the bracket and shrinks the step faster
+    than bisection, else bisection; a step is at least ``tol1 = 2 eps |b| + rtol |b| / 2``
+    toward the bracket's other end, so the bracket itself (not only the iterate) collapses.
+    Order about 1.8 per evaluation against Illinois' 1.4, and no one-sided stalls.
+
+    ``value(x) -> (sign, log|f|)`` as for :func:`illinois` (ratios of values are formed
+    from the logarithms, so values of any magnitude interpolate). Brackets whose ends show
+    no sign change, and clusters, are returned unchanged; ``tail`` as for :func:`illinois`.
+    A sign is only a guide here: the count certifies the result.
+    """
+    simple = [i for i, br in enumerate(brackets) if br.multiplicity == 1]
+    if not simple:
+        return list(brackets)
+    lo = np.array([brackets[i].lower for i in simple])
+    hi = np.array([brackets[i].upper for i in simple])
+    sv, lv = value(np.concatenate([lo, hi]))
+    m = lo.size
+    a, b = lo.copy(), hi.copy()
+    sa, sb = np.sign(sv[:m]), np.sign(sv[m:])
+    la, lb = lv[:m].astype(float), lv[m:].astype(float)
+    ok = (sa * sb < 0) & np.isfinite(la) & np.isfinite(lb)
+    c, sc, lc = a.copy(), sa.copy(), la.copy()
+    d = b - a
+    e = d.copy()
+    done = ~ok
+    eps = np.finfo(float).eps
+
+    def ratio(s1, l1, s2, l2):          # f1 / f2
+        return s1 * s2 * np.exp(np.clip(l1 - l2, -700.0, 700.0))
+
+    for _ in range(max_iter):
+        # keep the root between b and c
+        same = ~done & (sb == sc)
+        c[same], sc[same], lc[same] = a[same], sa[same], la[same]
+        d[same] = e[same] = b[same] - a[same]
+        # b is the best point: |f(b)| <= |f(c)|
+        sw = ~done & (lc < lb)
+        a[sw], sa[sw], la[sw] = b[sw], sb[sw], lb[sw]
+        b[sw], sb[sw], lb[sw] = c[sw], sc[sw], lc[sw]
+        c[sw], sc[sw], lc[sw] = a[sw], sa[sw], la[sw]
+        tol1 = 2.0 * eps * np.abs(b) + 0.5 * rtol * np.abs(b)
+        xm = 0.5 * (c - b)
+        done |= (np.abs(xm) <= tol1) | (sb == 0) | ~np.isfinite(lb)
+        act = np.flatnonzero(~done)
+        if act.size == 0 or act.size < tail * m:
+            break
+        i = act
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            s = ratio(sb[i], lb[i], sa[i], la[i])
+            q_ = ratio(sa[i], la[i], sc[i], lc[i])
+            r = ratio(sb[i], lb[i], sc[i], lc[i])
+            two = a[i] == c[i]
+            p = np.where(two, 2.0 * xm[i] * s,
+                         s * (2.0 * xm[i] * q_ * (q_ - r) - (b[i] - a[i]) * (r - 1.0)))
+            q = np.where(two, 1.0 - s, (q_ - 1.0) * (r - 1.0) * (s - 1.0))
+            q = np.where(p > 0, -q, q)
+            p = np.abs(p)
+            min1 = 3.0 * xm[i] * q - np.abs(tol1[i] * q)
+            min2 = np.abs(e[i] * q)
+            interp = (np.abs(e[i]) >= tol1[i]) & (la[i] > lb[i]) & np.isfinite(p) \
+                & np.isfinite(q) & (2.0 * p < np.minimum(min1, min2))
+            step = np.where(interp, p / np.where(q == 0, 1.0, q), xm[i])
+        e[i] = np.where(interp, d[i], xm[i])
+        d[i] = step
+        a[i], sa[i], la[i] = b[i], sb[i], lb[i]
+        b[i] = b[i] + np.where(np.abs(d[i]) > tol1[i], d[i], np.copysign(tol1[i], xm[i]))
+        sn, ln = value(b[i])
+        sb[i], lb[i] = np.sign(sn), np.asarray(ln, dtype=float)
+    out = list(brackets)
+    for k, j in enumerate(simple):
+        if ok[k]:
+            x, y = min(b[k], c[k]), max(b[k], c[k])
+            out[j] = Bracket(lower=float(max(x, lo[k])), upper=float(min(y, hi[k])),
+                             multiplicity=1, index=brackets[j].index)
+    return out
+
+
 def refine_by_count(count, brackets, *, rtol: float = 4e-15, max_rounds: int = 200,
                     points: int = 1):
     """Continue k-section on the count inside every bracket (batched), to ``rtol``.
@@ -332,7 +418,11 @@ def certify_brackets(certified, brackets, *, lo: float, hi: float, j_lo: int, j_
         step[miss] = step[miss] * FIRST_ROUND[-1]
         J[ends[(x[ends] <= lo)]], known[ends[(x[ends] <= lo)]] = j_lo, True
         J[ends[(x[ends] >= hi)]], known[ends[(x[ends] >= hi)]] = j_hi, True
+    expect = np.concatenate([[j_lo], [v for b in brackets for v in
+                                      (b.index, b.index + b.multiplicity)], [j_hi]])
     for _ in range(max_rounds):
+        _outside(x, J, known, moved, looped, x_prev, step, direction, expect, width, lo, hi,
+                 j_lo, j_hi)
         todo = np.flatnonzero(~known)
         if todo.size == 0:
             break
@@ -346,7 +436,7 @@ def certify_brackets(certified, brackets, *, lo: float, hi: float, j_lo: int, j_
         ratio[todo] = ratio_
         bad = todo[~ok]
         if bad.size == 0:
-            break
+            continue        # (ends certain on the wrong side move on in the next round)
         moved[bad] = True
         looped[bad] = True
         # the margin grows about linearly with the distance from the eigenvalue: move so
@@ -430,6 +520,44 @@ def certify_brackets(certified, brackets, *, lo: float, hi: float, j_lo: int, j_
     return out, widened
 
 
+#: an end whose certain count shows its eigenvalue outside the refined bracket (the
+#: uncertified count's rounding put it there) moves outward by this many bracket widths,
+#: growing by this factor each round
+OUTSIDE_STEP = 64.0
+
+
+def _outside(x, J, known, moved, looped, x_prev, step, direction, expect, width, lo, hi,
+             j_lo, j_hi):
+    """Ends certain with a count that puts their bracket's eigenvalue beyond them (upper
+    end: ``J < index + multiplicity``; lower end: ``J > index``): the end becomes the
+    bracket's other end where that is exact (``J`` equals the other end's expected count,
+    a certified, tighter bound) and moves outward, uncertain again, to be evaluated in the
+    next round; its step grows geometrically (arrays updated in place). Certified
+    bisection of the whole gap to the next bracket would cost dozens of rounds."""
+    n = x.size
+    up = np.arange(2, n - 1, 2)
+    low = up - 1
+    for me, other, sign in ((up, low, +1), (low, up, -1)):
+        wrong = known[me] & ((J[me] - expect[me]) * sign < 0)
+        if not np.any(wrong):
+            continue
+        me, other = me[wrong], other[wrong]
+        # the eigenvalue is beyond ``me``: ``me`` is a certified bound on the other side
+        swap = J[me] == expect[other]
+        o, m_ = other[swap], me[swap]
+        x[o], J[o], known[o] = x[m_], J[m_], True
+        x_prev[me] = x[me]
+        step[me] = np.maximum(step[me] * OUTSIDE_STEP, OUTSIDE_STEP * width[me])
+        x[me] = np.clip(x[me] + direction[me] * step[me], lo, hi)
+        known[me] = False
+        moved[me] = True
+        looped[me] = True
+        # a point pushed onto lo or hi takes their certified count
+        at_lo, at_hi = me[x[me] <= lo], me[x[me] >= hi]
+        J[at_lo], known[at_lo] = j_lo, True
+        J[at_hi], known[at_hi] = j_hi, True
+
+
 #: lean certification: an end that is not certain moves to this many times its margin
 #: ratio times its distance from the eigenvalue's estimate
 PREDICT = 2.0
@@ -461,22 +589,25 @@ def _predicted(x, est, direction, idx, factor, lo, hi):
 
 def _lean_first_rounds(certified, x, J, known, ratio, moved, predicted, x_prev, step, est,
                        direction, ends, lo, hi, j_lo, j_hi):
-    """The cheap screen at every end, then at the predicted distance for those that were
-    not certain (arrays updated in place)."""
-    J[ends], known[ends], ratio[ends] = _screen(certified, x[ends])
-    miss = ends[~known[ends]]
+    """The cheap screen at every bracket's lower end, then at the predicted distance for
+    the ends that are not certain (arrays updated in place). (The refined brackets are a
+    few ulps wide: a long chain's ends are almost never certain there, and the two ends of
+    a bracket -- the same eigenvalue, the same slope -- need about the same distance, so
+    one screen per bracket predicts both.)"""
+    first = ends[direction[ends] < 0]
+    J[first], known[first], ratio[first] = _screen(certified, x[first])
+    miss = ends[~known[ends] | (direction[ends] > 0)]
     if not miss.size:
         return
     # the distance needed is about ratio x distance; near the eigenvalue the pivot is
-    # rounding noise and its ratio can be far too large or too small, so both ends of a
-    # bracket (the same eigenvalue, the same slope) take the smaller estimate (one too
-    # small costs another round, one too large a wide enclosure)
-    dist = np.maximum(np.abs(x[miss] - est[miss]), 8 * np.finfo(float).eps * np.abs(x[miss]))
-    r = ratio[miss]
+    # rounding noise and its ratio can be far too large or too small
+    eps8 = 8 * np.finfo(float).eps
+    dist_all = np.maximum(np.abs(x - est), eps8 * np.abs(x))
     need = np.full(x.size, np.inf)
-    need[miss] = np.where(np.isfinite(r), r, 1e3) * dist
-    pair = np.minimum(need[1:-1:2], need[2:-1:2])          # brackets' two ends
-    need[1:-1:2] = need[2:-1:2] = pair
+    r = ratio[first]
+    need[first] = np.where(np.isfinite(r), r, 1e3) * dist_all[first]
+    need[2:-1:2] = need[1:-1:2]                         # the upper ends: their partner's
+    dist = dist_all[miss]
     grow = np.clip(PREDICT * need[miss] / dist, 2.0, 1e9)
     cand = _predicted(x, est, direction, miss, grow, lo, hi)
     x_prev[miss] = x[miss]

@@ -46,9 +46,9 @@ from flexdyn.tmm.ops import Uniform
 from flexdyn.tmm.small import cmul, inv2, mul
 from flexdyn.tmm.sweep import SweepState
 
-__all__ = ["Program", "Group", "count_below", "characteristic", "entire_characteristic",
-           "station_states", "solve", "rigid_modes_of", "sweep_to", "GOLDEN",
-           "rigid_rotation_inertia", "geometry"]
+__all__ = ["Program", "Group", "count_below", "count_and_value", "characteristic",
+           "entire_characteristic", "station_states", "solve", "rigid_modes_of", "sweep_to",
+           "GOLDEN", "rigid_rotation_inertia", "geometry"]
 
 @dataclass(frozen=True, eq=False)
 class Program:
@@ -105,6 +105,10 @@ class Program:
     def real_characteristic(self, omega):
         """:func:`real_characteristic` of this program."""
         return real_characteristic(self, omega)
+
+    def count_and_value(self, omega):
+        """:func:`count_and_value` of this program."""
+        return count_and_value(self, omega)
 
     def entire_characteristic(self, lap, **kw):
         """:func:`entire_characteristic` of this program."""
@@ -465,6 +469,39 @@ def real_characteristic(prog, omega):
 
     _by_band(prog, lap, band)
     return sg, la
+
+
+def count_and_value(prog, omega):
+    """The count (uncertified, as :func:`count_below`) and ``(sign, log|F|)`` of the entire
+    characteristic function (as :func:`real_characteristic`) at every ``omega``, from one
+    sweep each: ``(count, sign, log|F|)``. A point where a pivot is exactly singular has
+    ``F = 0`` there (sign 0) and its count is taken a few ulps away."""
+    omega = np.asarray(omega, dtype=float)
+    cnt = np.zeros(omega.shape, dtype=np.int64)
+    sg = np.ones(omega.shape)
+    la = np.zeros(omega.shape)
+    lap = Laplace.from_omega(omega)
+
+    def band(sub, s2max, idx):
+        plan = kernel_plan(prog, s2max, 0) if not prog.damped else None
+        if plan is not None:
+            from flexdyn.tmm.kernel import count_batch
+
+            with np.errstate(all="ignore"):
+                c, _, _, fs, fl = count_batch(plan, sub.s.imag, bound=False)
+            cnt[idx], sg[idx], la[idx] = c, fs, fl
+            return
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            st = _meet(prog, sub, count=True, s2max=s2max, poles=True)
+            ph, lg = entire_value(st, prog.ops, sub)
+        cnt[idx], sg[idx], la[idx] = st.count, np.real(ph), lg
+
+    _by_band(prog, lap, band)
+    bad = ~np.isfinite(la)
+    if np.any(bad):
+        sg[bad], la[bad] = 0.0, -np.inf
+        cnt[bad] = count_below(prog, omega[bad])
+    return cnt, sg, la
 
 
 def characteristic(prog, lap: Laplace, *, level=0):
