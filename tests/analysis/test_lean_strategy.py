@@ -206,3 +206,21 @@ def test_count_and_value_count_the_closed_form_roots_and_change_sign_at_each():
     s2, l2 = prog.real_characteristic(w)
     np.testing.assert_array_equal(sg, s2)
     np.testing.assert_allclose(lg, l2, rtol=0, atol=1e-7)
+
+
+def test_a_near_singular_pivot_amid_the_sweep_is_avoided_by_shifted_groups():
+    """Uniform unit cantilever in 400 pieces, 28 modes. Its clamped end's first 80 pieces,
+    held at station 80, have a natural frequency within about 1e-6 of the 23rd mode
+    (``4.5 pi / 0.2 = 22.5 pi``), and likewise for the 28th: where that station is a pivot,
+    the error bounds of every later step grow with the inverse of its distance, and the
+    counts were certain only 4e-5 away. Re-evaluated with the groups shifted (level 3) the
+    enclosures are as tight as their neighbours' (below 1e-8; measured 1.3e-9). Reference:
+    cos x cosh x = -1; every root inside its enclosure."""
+    n = 400
+    chain = Chain([Beam(length=1.0 / n, EI=1.0, mass_per_length=1.0)] * n,
+                  left="clamped", right="free")
+    res = natural_frequencies(chain, count=28)
+    ref = cantilever_roots(28) ** 2
+    assert np.all((res.lower <= ref) & (ref <= res.upper))
+    half = (res.upper - res.lower) / (2 * res.omega)
+    assert half[22] < 1e-8 and half[27] < 1e-8, (half[22], half[27])

@@ -520,6 +520,10 @@ def certify_brackets(certified, brackets, *, lo: float, hi: float, j_lo: int, j_
     return out, widened
 
 
+#: lean certification: an end whose predicted distance is this many times the median of
+#: all predicted distances is first tried at the median (with re-evaluation)
+FAR = 100.0
+
 #: an end whose certain count shows its eigenvalue outside the refined bracket (the
 #: uncertified count's rounding put it there) moves outward by this many bracket widths,
 #: growing by this factor each round
@@ -610,6 +614,32 @@ def _lean_first_rounds(certified, x, J, known, ratio, moved, predicted, x_prev, 
     dist = dist_all[miss]
     grow = np.clip(PREDICT * need[miss] / dist, 2.0, 1e9)
     cand = _predicted(x, est, direction, miss, grow, lo, hi)
+    # an end predicted far beyond the others (a near-singular pivot amid the sweep makes
+    # its margin grow with the distance squared) is first tried at a typical distance with
+    # the count's re-evaluation in other forms, where such a pivot is not a pivot
+    rel = np.abs(cand - est[miss]) / np.abs(est[miss])
+    far = rel > FAR * np.median(rel)
+    if np.any(far):
+        f = miss[far]
+        near = _predicted(x, est, direction, f,
+                          np.maximum(np.median(rel) * np.abs(est[f]) / dist_all[f], 2.0),
+                          lo, hi)
+        try:
+            jn, okn, rn = certified(near, ratio=True)
+        except TypeError:
+            jn, okn = certified(near)[:2]
+            rn = np.full(near.size, 4.0)
+        okn = np.asarray(okn, dtype=bool)
+        if np.any(okn):
+            g = f[okn]
+            x_prev[g] = x[g]
+            x[g], J[g], known[g], ratio[g] = near[okn], np.asarray(jn)[okn], True, \
+                np.asarray(rn)[okn]
+            moved[g] = True
+            keep = ~np.isin(miss, g)
+            miss, cand = miss[keep], cand[keep]
+            if not miss.size:
+                return
     x_prev[miss] = x[miss]
     step[miss] = np.maximum(step[miss], np.abs(cand - x[miss]))
     x[miss] = cand

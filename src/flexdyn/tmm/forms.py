@@ -4,8 +4,8 @@ For a band of frequencies (``|s|^2`` within a factor of four) a program
 (:class:`flexdyn.tmm.program.Program`) is re-expressed so that every sweep step is well
 conditioned (see :mod:`flexdyn.tmm.program`): runs of short members become one
 :class:`Group` (the product of their exact transfer matrices), Timoshenko members are cut
-into short pieces, and at re-evaluation level 2 long members into pieces below their first
-clamped-clamped frequency. :func:`form_plan` makes the decisions (hashable, so bands with
+into short pieces, at re-evaluation level 2 long members into pieces below their first
+clamped-clamped frequency, and at level 3 the groups start from a shifted boundary. :func:`form_plan` makes the decisions (hashable, so bands with
 the same decisions share one program object) and :func:`computational` builds the program;
 :func:`meeting_split` and :func:`_split_for` put the meeting node of the two sweeps inside
 the longest member.
@@ -188,6 +188,9 @@ def form_plan(prog, s2max, level, keep=()):
     entries, nmap = [], np.full(prog.n_ops + 1, -1, dtype=int)
     nmap[0] = 0
     run, atoms = _Run(), []
+    # level 3: the first group of every run of short members is closed early (as if the
+    # band were four times higher), which shifts every later group boundary of the run
+    first = [True]
 
     def flush():
         if run:
@@ -198,6 +201,7 @@ def form_plan(prog, s2max, level, keep=()):
     for i, op in enumerate(prog.ops):
         if i in keep:
             flush()
+            first[0] = True
         parts, p = [op], 1
         if lap is not None and isinstance(op, Uniform) and op.splittable and \
                 _has_timoshenko(op) and op.phase(lap) > 1.0:
@@ -208,16 +212,20 @@ def form_plan(prog, s2max, level, keep=()):
         short = lap is not None and _is_short(parts[0], lap)     # the pieces are equal
         for part in parts:
             if short:
-                if run and run.accepts(part, s2max):
+                lim = 4.0 * s2max if level >= 3 and first[0] else s2max
+                if run and run.accepts(part, lim):
                     run.append(part)
                     atoms.append((i, p))
                     continue
+                if run:
+                    first[0] = False
                 flush()
                 if run.accepts(part, s2max):
                     run.append(part)
                     atoms.append((i, p))
                     continue
             flush()
+            first[0] = True
             if level >= 2 and lap is not None and isinstance(part, Uniform) and part.splittable:
                 entries.append(("C", (i, p), _pieces_below_poles(part, lap)))
             else:
@@ -305,7 +313,9 @@ def _split_for(prog, s2max, level, keep=()):
 
     Levels: 0 the golden meeting; 1 another meeting fraction (a member piece that happens
     to sit near its clamped-clamped frequency at the golden split is not near it there);
-    2 that, and every long member in pieces below their first clamped-clamped frequency.
+    2 that, and every long member in pieces below their first clamped-clamped frequency;
+    3 that, and the groups of short members shifted (the first group of every run closed
+    as if the band were four times higher), so that other stations become pivots.
     """
     split, m, smap = _meeting_split(prog, SPLITS[min(level, 1)])
     comp, cmap = computational(split, s2max, level, keep=_kept(m, smap, keep))

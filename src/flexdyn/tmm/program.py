@@ -17,7 +17,12 @@ well conditioned:
 * a count whose sign was not certain is re-evaluated with the meeting node at another
   fraction of the member (``level = 1``), then with every long member cut into pieces
   below its first clamped-clamped frequency (``level = 2``), so no member matrix is near
-  a pole;
+  a pole, then with every run of short members grouped from a shifted start
+  (``level = 3``: its first group closed early), so that no pivot falls on a station
+  where the chain on the sweep's side, held there, has a natural frequency next to the
+  one sought (a near-singular pivot amid the sweep, whose error bound the later steps
+  amplify: in a uniform cantilever of 400 pieces the clamped end's first 80 pieces, held
+  at station 80, have a natural frequency within about 1e-6 of the 23rd mode);
 * the two sweeps (from the left end and, on the mirrored program, from the right end)
   meet at a node inside the longest member, at its golden section, so the last pivot is
   not an end's condensed stiffness (whose poles crowd the high frequencies).
@@ -393,8 +398,8 @@ def count_below(prog, omega, *, certify=False, ratio=False, reevaluate=True):
     lap = Laplace.from_omega(omega)
 
     def run(sub, s2max, idx, level=0):
-        if level == 2 and _plan_for(prog, s2max, 2) == _plan_for(prog, s2max, 1):
-            return None         # no long member to cut: the same form as level 1, done
+        if level >= 2 and _plan_for(prog, s2max, level) == _plan_for(prog, s2max, level - 1):
+            return None         # the same form as the level before (nothing to cut or shift)
         plan = kernel_plan(prog, s2max, level) if not prog.damped else None
         if plan is not None:
             from flexdyn.tmm.kernel import count_batch
@@ -419,7 +424,7 @@ def count_below(prog, omega, *, certify=False, ratio=False, reevaluate=True):
         if certify:
             # re-evaluate what is not certain in better-conditioned forms (each point in
             # its own band's); keep the best
-            for level in ((1, 2) if reevaluate else ()):
+            for level in ((1, 2, 3) if reevaluate else ()):
                 redo = idx[~ok[idx]]
                 if not redo.size:
                     break
