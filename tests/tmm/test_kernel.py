@@ -114,3 +114,30 @@ def test_kernel_results_do_not_depend_on_the_number_of_threads(monkeypatch):
             for a, b in zip(runs[0], r):
                 np.testing.assert_array_equal(a, b)
     kernel_plan.cache_clear()
+
+
+@pytest.mark.slow
+def test_the_lean_search_agrees_on_both_paths(monkeypatch):
+    """The lean search (a 300-member chain asked for 14 modes: 14 x 7 x ~306 > LEAN_WORK)
+    runs Brent on the values the counts' sweeps keep (``count_and_value``, which the
+    kernel computes in the same pass): its counts and signs equal the numpy path's, and
+    the frequencies agree within each other's enclosures. A kernel returning the value of
+    another form or the count of another sweep would break one of these."""
+    from flexdyn.analysis import frequencies as freq
+
+    chain = _random_chain(300, 5)
+    prog = chain.program
+    seen = []
+    real = freq.certify_brackets
+    monkeypatch.setattr(freq, "certify_brackets",
+                        lambda *a, **k: seen.append(k.get("lean")) or real(*a, **k))
+    f0, f1 = _both(monkeypatch, lambda: natural_frequencies(chain, count=14))
+    assert seen == [True, True]
+    np.testing.assert_allclose(f1.omega, f0.omega, rtol=1e-12)
+    assert (f1.lower <= f0.omega).all() and (f0.omega <= f1.upper).all()
+    assert (f0.lower <= f1.omega).all() and (f1.omega <= f0.upper).all()
+    omega = np.concatenate([np.linspace(1.0, 1.1 * f0.omega[-1], 97), f0.omega * (1 + 1e-8)])
+    (c0, s0, l0), (c1, s1, l1) = _both(monkeypatch, lambda: prog.count_and_value(omega))
+    np.testing.assert_array_equal(c1, c0)
+    np.testing.assert_array_equal(s1, s0)
+    np.testing.assert_allclose(l1, l0, rtol=0, atol=1e-6)
