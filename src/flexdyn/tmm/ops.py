@@ -487,8 +487,37 @@ class Uniform(Op):
         pos = {i: k for k, i in enumerate(el)}
         return el, pos
 
+    def _whole(self):
+        """The one field's signs outer product when a single field covers every elastic DOF
+        in order (its matrices are the member's, up to signs: no scatter needed)."""
+        if len(self.fields) != 1:
+            return None
+        p = self.fields[0]
+        el, pos = self._blocks()
+        if [pos[i] for i in p.dofs] != list(range(len(el))):
+            return None
+        S = p.signs()
+        return S[:, None] * S[None, :]
+
     def stiffness(self, lap, *, count=False, bound=False):
         """``D`` over the elastic DOFs ``[u_a(e); u_b(e)]`` (and ``J0``; ``E``, ``ok``)."""
+        SS = self._whole()
+        if SS is not None:
+            # one field over all elastic DOFs: its matrices, signs applied (exact, +-1)
+            out = self.fields[0].field.stiffness(lap, self.length, count=count, bound=bound)
+            out = out if isinstance(out, tuple) else (out,)
+            n, e2 = lap.n, SS.shape[0]
+            D = np.empty((n, e2, e2), dtype=lap.dtype if not self.damped else complex)
+            D[...] = out[0] * SS if np.any(SS < 0) else out[0]     # a new array
+            res = (D,)
+            if count:
+                res += (np.zeros(n, dtype=np.int64) + out[1],)
+            if bound:
+                E = np.zeros((n, e2, e2))
+                E[...] = out[2 if count else 1]
+                ok = np.ones(n, dtype=bool)
+                res += (E, ok & out[3] if count else ok)
+            return res if len(res) > 1 else D
         el, pos = self._blocks()
         e = len(el)
         n = lap.n
@@ -517,6 +546,19 @@ class Uniform(Op):
 
     def elastic_transfer(self, lap, *, bound=False):
         """Transfer matrix over the elastic DOFs ``[u(e); f(e)]`` (short members)."""
+        SS = self._whole()
+        if SS is not None:
+            # one field over all elastic DOFs: its matrix, signs applied (exact, +-1)
+            out = self.fields[0].field.transfer(lap, self.length, bound=bound)
+            Tb, Eb = out if bound else (out, None)
+            n, e2 = lap.n, SS.shape[0]
+            T = np.empty((n, e2, e2), dtype=lap.dtype if not self.damped else complex)
+            T[...] = Tb * SS if np.any(SS < 0) else Tb               # a new array
+            if not bound:
+                return T
+            E = np.zeros((n, e2, e2))
+            E[...] = Eb
+            return T, E
         el, pos = self._blocks()
         e = len(el)
         T = np.zeros((lap.n, 2 * e, 2 * e), dtype=lap.dtype if not self.damped else complex)
