@@ -51,31 +51,54 @@ def test_step_response_units_and_values():
     assert err.max() < 1e-5
 
 
-@functools.lru_cache(maxsize=1)
-def _impulse_error():
-    r = impulse_response(CANT, input="right:V", output="right:w", t_max=1.0, rtol=1e-4)
+def _measured_error(r, step=64):
+    """Largest error of ``r`` against the modal sum for t >= 0.1 (every ``step``-th
+    sample), and the bound of the modes the reference neglects."""
     w = _omega_n(20000)
     keep = (r.t >= 0.1)
-    t = r.t[keep][::64]
+    t = r.t[keep][::step]
     ref = np.array([np.sum(4 * np.sin(w * tk) / w) for tk in t])
     tail = 4 / (np.pi ** 2 * w.size)              # bound of the neglected modes' sum
-    return r, np.abs(r.y[keep][::64] - ref).max(), tail
+    return np.abs(r.y[keep][::step] - ref).max(), tail
+
+
+@functools.lru_cache(maxsize=1)
+def _impulse_error():
+    r = impulse_response(CANT, input="right:V", output="right:w", t_max=1.0, rtol=1e-3)
+    return (r,) + _measured_error(r)
 
 
 def test_impulse_response_units_and_values():
     """Bug caught: the impulse response labelled 'm/N' (it is m/(N s)); a roll-off test on
     two single samples that called this decaying response 'impulsive' (UNSAFE); a wrong
-    scale or window. Tolerance: 5e-4 of the peak (1.29), what the method reaches here."""
+    scale or window. Tolerance: 5e-4 of the peak (1.29), what the method reaches here
+    (the undamped beam's modal sum converges like Omega^-1/2)."""
     r, err, tail = _impulse_error()
     assert r.units == "m/(N s)" and not r.unsafe
     assert err < 5e-4 * np.abs(r.y).max() + tail, err
 
 
-@pytest.mark.xfail(strict=True, reason="impulse error estimate is optimistic (about 3x) for an "
-                                       "undamped beam, whose modal sum decays like 1/n^2: "
-                                       "reported in issue 15")
-def test_impulse_error_within_its_own_estimate():
-    r, err, tail = _impulse_error()
+@pytest.mark.parametrize("rtol", [1e-2, 3e-3, 1e-3])
+def test_impulse_error_within_its_own_estimate(rtol):
+    """Bug caught: a truncation estimate from the tail integrated by parts alone, about
+    three times too small for an undamped beam (its resonances beyond Omega contribute
+    like Omega^-1/2 with incoherent phases); measured with the top-octave estimate: the
+    error is 0.3-0.6 of the estimate at these tolerances."""
+    r = impulse_response(CANT, input="right:V", output="right:w", t_max=1.0, rtol=rtol)
+    err, tail = _measured_error(r)
+    assert not r.unsafe
+    assert err <= r.error_estimate + tail, (err, r.error_estimate)
+    assert r.error_estimate <= rtol * np.abs(r.y).max()
+
+
+def test_an_unreachable_tolerance_is_unsafe_with_an_honest_estimate():
+    """rtol 1e-4 is out of reach with 2^16 frequencies (the error there is about 1e-3):
+    the response is marked unsafe and its estimate still covers the error (the old
+    estimate claimed 7e-5 at 2^18 frequencies, where the error is 1.9e-4)."""
+    r = impulse_response(CANT, input="right:V", output="right:w", t_max=1.0, rtol=1e-4,
+                         n_max=2 ** 16)
+    err, tail = _measured_error(r)
+    assert r.unsafe.startswith("truncation at") and "estimated error" in r.unsafe
     assert err <= r.error_estimate + tail, (err, r.error_estimate)
 
 

@@ -14,9 +14,10 @@ with the period ``T = 2 pi / dw = 4 t_max`` and ``sigma T = ln(1/tol)``. ``H`` i
 transfer function of the transfer-matrix core (:func:`flexdyn.analysis.ports.transfer`:
 station loads or a joint's motor torque), so no mode is truncated. The error estimate
 adds the aliasing ``2 tol e^{sigma t} max|y|`` and the truncation at the highest
-frequency ``Omega`` (integration by parts of the neglected tail,
-``e^{sigma t} max_{[Omega/2, Omega]} |Y| / (pi t)``); ``Omega`` is doubled until that is
-below ``rtol max|y|`` for ``t >= 0.01 t_max``. Rigid-body motion is fine: ``y`` need not
+frequency ``Omega`` (:func:`flexdyn.analysis.impulse.truncation`: the larger of the
+neglected tail integrated by parts, ``e^{sigma t} max_{[Omega/2, Omega]} |Y| / (pi t)``,
+and the top octave's contribution); ``Omega`` is doubled until that is below
+``rtol max|y|`` for ``t >= 0.01 t_max``. Rigid-body motion is fine: ``y`` need not
 settle inside the period.
 """
 
@@ -26,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from flexdyn.analysis.impulse import truncation
 from flexdyn.errors import InputError, NumericalError
 
 __all__ = ["ForcedResponse", "forced_response"]
@@ -158,8 +160,7 @@ def forced_response(chain, *, input, outputs, breakpoints, values, t_max, values
         t, y = t_full[keep], y_full[keep]
         ymax = np.max(np.abs(y[t >= t_ref]), axis=0)
         ymax = np.where(ymax > 0, ymax, 1.0)
-        Ymax = np.max(np.abs(Y[n // 2:]), axis=0)
-        tail = np.exp(sigma * t)[:, None] * Ymax[None, :] / (np.pi * np.maximum(t, t_ref)[:, None])
+        tail = truncation(c, y_full, sigma=sigma, dw=dw, period=T, t=t, t_ref=t_ref)
         if np.all(np.max(tail, axis=0) <= rtol * ymax) or 2 * n > n_max:
             break
         n *= 2

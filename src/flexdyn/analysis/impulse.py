@@ -14,11 +14,17 @@ reported:
 * aliasing (wrap-around): about ``tol e^{sigma t} max|h|`` with the period
   ``T = 4 t_max`` and ``sigma T = ln(1/tol)`` (plus the growth rate of an unstable
   chain, if given);
-* truncation at the upper frequency ``Omega``: integrating the neglected tail by
-  parts, ``|tail(t)| <~ e^{sigma t} max_{[Omega/2, Omega]} |H| / (pi t)``; ``Omega`` is
-  doubled until this is below ``rtol max|h|`` for ``t >= 0.01 t_max`` or a size limit
-  is reached (then the result is marked unsafe, with the estimate); a response that
-  does not decay with frequency (an impulsive part) is marked unsafe, not hidden;
+* truncation at the upper frequency ``Omega``: the larger of two estimates
+  (:func:`truncation`) -- the neglected tail integrated by parts, ``|tail(t)| <~
+  e^{sigma t} max_{[Omega/2, Omega]} |H| / (pi t)``, which holds for a smooth tail, and
+  the contribution of the top octave ``(Omega/2, Omega]`` itself (the change since the
+  last doubling of ``Omega``, from the same samples), which the tail of a slowly
+  converging modal sum does not exceed (an undamped beam's resonances, whose
+  contributions fall like ``Omega^-1/2`` per octave with incoherent phases: there the
+  first estimate alone was about three times too small); ``Omega`` is doubled until the
+  estimate is below ``rtol max|h|`` for ``t >= 0.01 t_max`` or a size limit is reached
+  (then the result is marked unsafe, with the estimate); a response that does not decay
+  with frequency (an impulsive part) is marked unsafe, not hidden;
 * the choice of ``dw`` follows from ``T``; Book's rule -- the period longer than the
   eigenvalues' settling times ``4 / (zeta omega_n)`` -- is reported when eigenvalues
   are supplied.
@@ -33,7 +39,8 @@ import numpy as np
 from flexdyn.analysis.frf import frequency_response
 from flexdyn.errors import InputError
 
-__all__ = ["impulse_response", "step_response", "TimeResponse", "per_second"]
+__all__ = ["impulse_response", "step_response", "TimeResponse", "per_second",
+           "truncation"]
 
 
 @dataclass(frozen=True)
@@ -120,6 +127,48 @@ _PERIOD = 4.0      # the FFT period is this many times t_max
 _T_REF = 0.01      # error estimates hold for t >= _T_REF * t_max
 
 
+def truncation(c, y_full, *, sigma, dw, period, t, t_ref):
+    r"""Estimated error of truncating the window-line sum at its ``n`` samples ``c``.
+
+    The larger of (i) the neglected tail integrated by parts,
+    ``e^{sigma t} max_{k >= n/2} |c_k| / (pi max(t, t_ref))``, and (ii) the top octave's
+    contribution ``max_{t_ref <= t' <= t_max} |y_n(t') - y_{n/2}(t')|``, where ``y_{n/2}``
+    is the sum of the first ``n/2`` samples (the previous doubling, recomputed from the
+    same samples). (ii) is the standard a-posteriori estimate of a series truncated at
+    ``n``: the neglected octaves together do not exceed the last one kept when their
+    contributions fall by at least half per octave, or fall more slowly with incoherent
+    phases (modal sums). It is taken as one level for all ``t``: the tail of a lightly
+    damped modal sum does not decay with ``t``.
+
+    Parameters
+    ----------
+    c : ndarray (n,) or (n, p)
+        The samples as fed to the FFT (first one halved).
+    y_full : ndarray like ``c``
+        ``e^{sigma t} (dw / pi) Re[n ifft(c)]`` on ``t_k = k period / n``.
+    t : ndarray
+        The kept times (the first ones of ``t_k``).
+
+    Returns
+    -------
+    ndarray (len(t),) or (len(t), p)
+    """
+    n = c.shape[0]
+    half = n // 2
+    th = np.arange(half) * (period / half)
+    grow = np.exp(sigma * th)
+    if c.ndim == 2:
+        grow = grow[:, None]
+    y_half = grow * (dw / np.pi) * np.real(half * np.fft.ifft(c[:half], axis=0))
+    m = (th >= t_ref) & (th <= t[-1] * (1 + 1e-12))
+    octave = np.max(np.abs(y_full[:2 * half:2] - y_half)[m], axis=0) if np.any(m) else 0.0
+    cmax = np.max(np.abs(c[half:]), axis=0)
+    scale = np.exp(sigma * t) / (np.pi * np.maximum(t, t_ref))
+    if c.ndim == 2:
+        scale = scale[:, None]
+    return np.maximum(scale * cmax, octave)
+
+
 def _response(chain, input, output, t_max, tol, step, n_max, growth, rtol):
     if isinstance(t_max, bool) or not (isinstance(t_max, (int, float)) and np.isfinite(t_max)
                                        and t_max > 0):
@@ -155,9 +204,7 @@ def _response(chain, input, output, t_max, tol, step, n_max, growth, rtol):
         a = float(np.max(np.abs(vals[n // 4: n // 2])))
         b = float(np.max(np.abs(vals[n // 2:])))
         p = np.log(a / b) / np.log(2.0) if a > 0 and b > 0 else np.inf
-        Hmax = float(np.max(np.abs(vals[n // 2:])))
-        # truncation: integrating the tail by parts, |tail(t)| <~ e^{sigma t} |H(Omega)| / (pi t)
-        tail = np.exp(sigma * t) * Hmax / (np.pi * np.maximum(t, t_ref))
+        tail = truncation(c, y_full, sigma=sigma, dw=dw, period=T, t=t, t_ref=t_ref)
         if np.max(tail) <= rtol * ymax or n >= n_max:
             if p <= 0.0:
                 unsafe = ("the frequency response does not decay with frequency; the "
