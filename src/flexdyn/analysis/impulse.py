@@ -17,14 +17,14 @@ reported:
 * truncation at the upper frequency ``Omega``: the larger of two estimates
   (:func:`truncation`) -- the neglected tail integrated by parts, ``|tail(t)| <~
   e^{sigma t} max_{[Omega/2, Omega]} |H| / (pi t)``, which holds for a smooth tail, and
-  the contribution of the top octave ``(Omega/2, Omega]`` itself (the change since the
-  last doubling of ``Omega``, from the same samples), which the tail of a slowly
-  converging modal sum does not exceed (an undamped beam's resonances, whose
-  contributions fall like ``Omega^-1/2`` per octave with incoherent phases: there the
-  first estimate alone was about three times too small); ``Omega`` is doubled until the
-  estimate is below ``rtol max|h|`` for ``t >= 0.01 t_max`` or a size limit is reached
-  (then the result is marked unsafe, with the estimate); a response that does not decay
-  with frequency (an impulsive part) is marked unsafe, not hidden;
+  the neglected octaves estimated from the last ones kept (the changes since the last
+  doublings of ``Omega``, from the same samples), which holds for slowly converging
+  modal sums too (an undamped beam's resonances contribute like ``Omega^-1/2`` per
+  octave with incoherent phases: there the first estimate alone was about three times
+  too small); ``Omega`` is doubled until the estimate is below ``rtol max|h|`` for
+  ``t >= 0.01 t_max`` or a size limit is reached (then the result is marked unsafe,
+  with the estimate); a response that does not decay with frequency (an impulsive
+  part) is marked unsafe, not hidden;
 * the choice of ``dw`` follows from ``T``; Book's rule -- the period longer than the
   eigenvalues' settling times ``4 / (zeta omega_n)`` -- is reported when eigenvalues
   are supplied.
@@ -131,14 +131,18 @@ def truncation(c, y_full, *, sigma, dw, period, t, t_ref):
     r"""Estimated error of truncating the window-line sum at its ``n`` samples ``c``.
 
     The larger of (i) the neglected tail integrated by parts,
-    ``e^{sigma t} max_{k >= n/2} |c_k| / (pi max(t, t_ref))``, and (ii) the top octave's
-    contribution ``max_{t_ref <= t' <= t_max} |y_n(t') - y_{n/2}(t')|``, where ``y_{n/2}``
-    is the sum of the first ``n/2`` samples (the previous doubling, recomputed from the
-    same samples). (ii) is the standard a-posteriori estimate of a series truncated at
-    ``n``: the neglected octaves together do not exceed the last one kept when their
-    contributions fall by at least half per octave, or fall more slowly with incoherent
-    phases (modal sums). It is taken as one level for all ``t``: the tail of a lightly
-    damped modal sum does not decay with ``t``.
+    ``e^{sigma t} max_{k >= n/2} |c_k| / (pi max(t, t_ref))``, which holds for a smooth
+    tail, and (ii) the neglected octaves estimated from the last ones kept: with
+    ``d_j = max_{t_ref <= t' <= t_max} |y_{n/2^j}(t') - y_{n/2^(j+1)}(t')|`` (``y_m`` the
+    sum of the first ``m`` samples, recomputed from the same samples: ``d_0`` is the top
+    octave's contribution) and ``rho = max(d_0 / d_1, d_1 / d_2)``, the estimate is
+    ``d_0 rho / (1 - rho)`` (the geometric tail) when ``rho < 1/2``, else ``d_0``. The
+    latter is the standard a-posteriori estimate; it holds for the slowly converging
+    modal sums where (i) fails -- an undamped beam's resonances beyond ``Omega``
+    contribute like ``Omega^-1/2`` per octave with incoherent phases, where (i) alone
+    was about three times too small, and the error is about a quarter of ``d_0``. (ii) is
+    one level for all ``t``: the tail of a lightly damped modal sum does not decay with
+    ``t``.
 
     Parameters
     ----------
@@ -154,15 +158,33 @@ def truncation(c, y_full, *, sigma, dw, period, t, t_ref):
     ndarray (len(t),) or (len(t), p)
     """
     n = c.shape[0]
-    half = n // 2
-    th = np.arange(half) * (period / half)
-    grow = np.exp(sigma * th)
-    if c.ndim == 2:
-        grow = grow[:, None]
-    y_half = grow * (dw / np.pi) * np.real(half * np.fft.ifft(c[:half], axis=0))
-    m = (th >= t_ref) & (th <= t[-1] * (1 + 1e-12))
-    octave = np.max(np.abs(y_full[:2 * half:2] - y_half)[m], axis=0) if np.any(m) else 0.0
-    cmax = np.max(np.abs(c[half:]), axis=0)
+    t_max = t[-1] * (1 + 1e-12)
+
+    def partial(m):
+        th = np.arange(m) * (period / m)
+        grow = np.exp(sigma * th)
+        if c.ndim == 2:
+            grow = grow[:, None]
+        return th, grow * (dw / np.pi) * np.real(m * np.fft.ifft(c[:m], axis=0))
+
+    d, finer = [], y_full
+    for j in range(1, 4):
+        m = n >> j
+        if m < 2:
+            break
+        th, y = partial(m)
+        keep = (th >= t_ref) & (th <= t_max)
+        d.append(np.max(np.abs(finer[:2 * m:2] - y)[keep], axis=0) if np.any(keep) else
+                 np.zeros(c.shape[1:]))
+        finer = y
+    octave = d[0] if d else np.zeros(c.shape[1:])
+    if len(d) == 3:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rho = np.maximum(d[0] / d[1], d[1] / d[2])
+        geometric = np.isfinite(rho) & (rho < 0.5)
+        octave = np.where(geometric, octave * np.where(geometric, rho, 0.0) /
+                          (1.0 - np.where(geometric, rho, 0.0)), octave)
+    cmax = np.max(np.abs(c[n // 2:]), axis=0)
     scale = np.exp(sigma * t) / (np.pi * np.maximum(t, t_ref))
     if c.ndim == 2:
         scale = scale[:, None]
