@@ -19,6 +19,9 @@ def _pair(a, b):
                np.abs(b[:, None] - a[None, :]).min(axis=1).max()) if a.size else 0.0
 
 
+# python-control's ss2tf leaves a rounding-level leading numerator coefficient (trimmed
+# below only if exactly zero), on which scipy warns; the comparison is unaffected
+@pytest.mark.filterwarnings("ignore::scipy.signal.BadCoefficients")
 def test_matched_agrees_with_python_control_without_integrators():
     A = np.array([[0.0, 1.0, 0.0], [-4.0, -0.4, 1.0], [0.0, 0.0, -2.0]])
     B = np.array([[0.0], [0.0], [1.0]])
