@@ -51,15 +51,24 @@ def test_step_response_units_and_values():
     assert err.max() < 1e-5
 
 
-def _measured_error(r, step=64):
-    """Largest error of ``r`` against the modal sum for t >= 0.1 (every ``step``-th
-    sample), and the bound of the modes the reference neglects."""
+def _measured_error(r):
+    """Largest error of ``r`` against the modal sum for t >= 0.1 (every 32nd sample, and
+    every sample near t = q / pi, where the cantilever's high modes come back into phase
+    and the truncation error peaks), and the bound of the modes the reference neglects."""
     w = _omega_n(20000)
-    keep = (r.t >= 0.1)
-    t = r.t[keep][::step]
-    ref = np.array([np.sum(4 * np.sin(w * tk) / w) for tk in t])
+    t = r.t
+    idx = set(np.flatnonzero(t >= 0.1)[::32].tolist())
+    for q in range(1, int(np.pi * t[-1]) + 1):
+        k = int(np.argmin(np.abs(t - q / np.pi)))
+        idx.update(range(max(k - 3, 0), min(k + 4, t.size)))
+    idx = np.array(sorted(i for i in idx if t[i] >= 0.1))
+    err = 0.0
+    for a in range(0, idx.size, 512):
+        tt = t[idx[a:a + 512]]
+        ref = (4 * np.sin(np.outer(tt, w)) / w).sum(axis=1)
+        err = max(err, float(np.abs(r.y[idx[a:a + 512]] - ref).max()))
     tail = 4 / (np.pi ** 2 * w.size)              # bound of the neglected modes' sum
-    return np.abs(r.y[keep][::step] - ref).max(), tail
+    return err, tail
 
 
 @functools.lru_cache(maxsize=1)
@@ -71,20 +80,22 @@ def _impulse_error():
 def test_impulse_response_units_and_values():
     """Bug caught: the impulse response labelled 'm/N' (it is m/(N s)); a roll-off test on
     two single samples that called this decaying response 'impulsive' (UNSAFE); a wrong
-    scale or window. Tolerance: 5e-4 of the peak (1.29), what the method reaches here
-    (the undamped beam's modal sum converges like Omega^-1/2)."""
+    scale or window. Tolerance: the rtol asked for (1e-3 of the peak, 1.29; measured
+    6.9e-4 at t = 2 / pi: the undamped beam's modal sum converges like Omega^-1/2)."""
     r, err, tail = _impulse_error()
     assert r.units == "m/(N s)" and not r.unsafe
-    assert err < 5e-4 * np.abs(r.y).max() + tail, err
+    assert err < 1e-3 * np.abs(r.y).max() + tail, err
 
 
-@pytest.mark.parametrize("rtol", [1e-2, 3e-3, 1e-3])
-def test_impulse_error_within_its_own_estimate(rtol):
-    """Bug caught: a truncation estimate from the tail integrated by parts alone, about
-    three times too small for an undamped beam (its resonances beyond Omega contribute
-    like Omega^-1/2 with incoherent phases); measured with the top-octave estimate: the
-    error is 0.3-0.6 of the estimate at these tolerances."""
-    r = impulse_response(CANT, input="right:V", output="right:w", t_max=1.0, rtol=rtol)
+@pytest.mark.parametrize("t_max,rtol", [(1.0, 1e-2), (1.0, 3e-3), (4 / np.pi, 1e-2),
+                                        (4 / np.pi, 3e-3)])
+def test_impulse_error_within_its_own_estimate(t_max, rtol):
+    """Bug caught: a truncation estimate from the tail integrated by parts alone (2-3
+    times too small for an undamped beam, whose resonances beyond Omega contribute like
+    Omega^-1/2 per octave and add up in phase at t = q / pi), or the neglected octaves
+    taken as no more than the last one kept (2.4 times too small there). Measured with
+    the estimate of `truncation`: the error is 0.2-0.8 of the estimate."""
+    r = impulse_response(CANT, input="right:V", output="right:w", t_max=t_max, rtol=rtol)
     err, tail = _measured_error(r)
     assert not r.unsafe
     assert err <= r.error_estimate + tail, (err, r.error_estimate)
@@ -92,7 +103,7 @@ def test_impulse_error_within_its_own_estimate(rtol):
 
 
 def test_an_unreachable_tolerance_is_unsafe_with_an_honest_estimate():
-    """rtol 1e-4 is out of reach with 2^16 frequencies (the error there is about 1e-3):
+    """rtol 1e-4 is out of reach with 2^16 frequencies (the error there is about 2e-3):
     the response is marked unsafe and its estimate still covers the error (the old
     estimate claimed 7e-5 at 2^18 frequencies, where the error is 1.9e-4)."""
     r = impulse_response(CANT, input="right:V", output="right:w", t_max=1.0, rtol=1e-4,

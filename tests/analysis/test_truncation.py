@@ -13,11 +13,11 @@ import pytest
 from flexdyn.analysis.impulse import truncation
 
 T_MAX = 1.0
-PERIOD = 4.0 * T_MAX
+PERIOD = 4.0 * T_MAX          # the responses' period for t_max = 1
 TOL = 1e-13
 
 
-def _invert(H, n):
+def _invert(H, n, t_max=T_MAX):
     dw = 2 * np.pi / PERIOD
     sigma = np.log(1 / TOL) / PERIOD
     omega = dw * np.arange(n)
@@ -25,9 +25,9 @@ def _invert(H, n):
     c[0] *= 0.5
     tk = np.arange(n) * (PERIOD / n)
     y_full = np.exp(sigma * tk) * (dw / np.pi) * np.real(n * np.fft.ifft(c))
-    keep = tk <= T_MAX * (1 + 1e-12)
+    keep = tk <= t_max * (1 + 1e-12)
     est = truncation(c, y_full, sigma=sigma, dw=dw, period=PERIOD, t=tk[keep],
-                     t_ref=0.01 * T_MAX)
+                     t_ref=0.01 * t_max)
     return tk[keep], y_full[keep], est
 
 
@@ -44,13 +44,18 @@ def test_a_smooth_transform_is_estimated_within_a_factor(n):
     assert est[m].max() <= 30 * err, (err, est[m].max())
 
 
-@pytest.mark.parametrize("n", [4096, 16384])
+@pytest.mark.parametrize("n", [8192, 32768])
 def test_a_slow_modal_sum_is_not_underestimated(n):
-    """Bug caught: the by-parts estimate alone (about three times too small here)."""
+    """Bug caught: the by-parts estimate alone (the error is then 8-16 times the
+    estimate at some t), or the neglected octaves taken as no more than the last one kept
+    (1.3 times at n = 32768): at t = q / pi the modes beyond Omega add up in phase to
+    about 2.4 times the top octave's contribution. Every sample in [0.1, 1] is compared
+    with its own estimate; measured with `truncation`: at most 0.17 and 0.44 of it."""
     w = (np.arange(1, 4001) - 0.5) ** 2 * np.pi ** 2      # far beyond the top sample
     H = lambda s: np.sum(4.0 / (s[:, None] ** 2 + w[None, :] ** 2), axis=1)
     t, y, est = _invert(H, n)
     m = t >= 0.1
-    ref = np.array([np.sum(4 * np.sin(w * tk) / w) for tk in t[m][::16]])
-    err = np.abs(y[m][::16] - ref).max()
-    assert err <= est[m].max(), (err, est[m].max())
+    ref = np.concatenate([(4 * np.sin(np.outer(tt, w)) / w).sum(axis=1)
+                          for tt in np.array_split(t[m], max(1, m.sum() // 512))])
+    ratio = np.abs(y[m] - ref) / est[m]
+    assert ratio.max() <= 1.0, (ratio.max(), t[m][np.argmax(ratio)])

@@ -140,7 +140,7 @@ def forced_response(chain, *, input, outputs, breakpoints, values, t_max, values
     dw = 2.0 * np.pi / T
     sigma = np.log(1.0 / tol) / T
     t_ref = _T_REF * t_max
-    n = int(n_min)
+    n = 1 << max(int(n_min) - 1, 1).bit_length()      # a power of two (the octaves)
     if samples_per_unit:
         n = max(n, int(2 ** np.ceil(np.log2(samples_per_unit * T))))
     while True:

@@ -127,6 +127,11 @@ _PERIOD = 4.0      # the FFT period is this many times t_max
 _T_REF = 0.01      # error estimates hold for t >= _T_REF * t_max
 
 
+#: the neglected octaves of a slowly converging sum, in units of the top octave's
+#: contribution (see :func:`truncation`)
+SLOW = 3.0
+
+
 def truncation(c, y_full, *, sigma, dw, period, t, t_ref):
     r"""Estimated error of truncating the window-line sum at its ``n`` samples ``c``.
 
@@ -135,14 +140,15 @@ def truncation(c, y_full, *, sigma, dw, period, t, t_ref):
     tail, and (ii) the neglected octaves estimated from the last ones kept: with
     ``d_j = max_{t_ref <= t' <= t_max} |y_{n/2^j}(t') - y_{n/2^(j+1)}(t')|`` (``y_m`` the
     sum of the first ``m`` samples, recomputed from the same samples: ``d_0`` is the top
-    octave's contribution) and ``rho = max(d_0 / d_1, d_1 / d_2)``, the estimate is
-    ``d_0 rho / (1 - rho)`` (the geometric tail) when ``rho < 1/2``, else ``d_0``. The
-    latter is the standard a-posteriori estimate; it holds for the slowly converging
-    modal sums where (i) fails -- an undamped beam's resonances beyond ``Omega``
-    contribute like ``Omega^-1/2`` per octave with incoherent phases, where (i) alone
-    was about three times too small, and the error is about a quarter of ``d_0``. (ii) is
-    one level for all ``t``: the tail of a lightly damped modal sum does not decay with
-    ``t``.
+    octave's contribution) and ``rho = max_j d_j / d_{j+1}`` over the last four octaves,
+    the estimate is ``d_0 rho / (1 - rho)`` (the geometric tail) when ``rho < 1/2``, else
+    :data:`SLOW` ``d_0``. The slow case is a modal sum: an undamped uniform cantilever's
+    modes beyond ``Omega`` (modal density ``~ Omega^-1/2``, amplitudes ``4 / omega_n``)
+    contribute ``~ Omega^-1/2`` per octave and come back into phase at ``t = q / pi``,
+    where the neglected octaves add up to ``d_0 / (sqrt 2 - 1) = 2.41 d_0`` (measured: 2.46
+    at t = 2 / pi); the by-parts tail (i) alone was 2-3 times too small there. (ii) is one
+    level for all ``t``: the tail of a lightly damped modal sum does not decay with ``t``.
+    ``n`` is expected to be a power of two (octaves that do not divide it are not used).
 
     Parameters
     ----------
@@ -168,22 +174,22 @@ def truncation(c, y_full, *, sigma, dw, period, t, t_ref):
         return th, grow * (dw / np.pi) * np.real(m * np.fft.ifft(c[:m], axis=0))
 
     d, finer = [], y_full
-    for j in range(1, 4):
+    for j in range(1, 5):
         m = n >> j
-        if m < 2:
+        if m < 2 or n % (1 << j):
             break
         th, y = partial(m)
         keep = (th >= t_ref) & (th <= t_max)
         d.append(np.max(np.abs(finer[:2 * m:2] - y)[keep], axis=0) if np.any(keep) else
                  np.zeros(c.shape[1:]))
         finer = y
-    octave = d[0] if d else np.zeros(c.shape[1:])
-    if len(d) == 3:
+    octave = d[0] * SLOW if d else np.zeros(c.shape[1:])
+    if len(d) >= 3:
         with np.errstate(divide="ignore", invalid="ignore"):
-            rho = np.maximum(d[0] / d[1], d[1] / d[2])
+            rho = np.max([d[i] / d[i + 1] for i in range(len(d) - 1)], axis=0)
         geometric = np.isfinite(rho) & (rho < 0.5)
-        octave = np.where(geometric, octave * np.where(geometric, rho, 0.0) /
-                          (1.0 - np.where(geometric, rho, 0.0)), octave)
+        r = np.where(geometric, rho, 0.0)
+        octave = np.where(geometric, d[0] * r / (1.0 - r), octave)
     cmax = np.max(np.abs(c[n // 2:]), axis=0)
     scale = np.exp(sigma * t) / (np.pi * np.maximum(t, t_ref))
     if c.ndim == 2:
