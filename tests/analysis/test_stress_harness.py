@@ -183,7 +183,8 @@ def test_long_chains_contain_the_reference(seed, n):
           derandomize=True, phases=NO_SHRINK, database=None)
 @given(seed=st.integers(10**9 + 1, 2 * 10**9), n=st.integers(1, 24), count=st.integers(1, 8))
 def test_enclosures_contain_the_reference_slow(seed, n, count):
-    """5000 chains of up to 24 elements (about 50 CPU minutes)."""
+    """5000 chains of up to 24 elements (more than two CPU hours on one core: it is one
+    hypothesis test, so `make test-slow` cannot spread it over workers)."""
     _run(seed, n, count)
 
 
