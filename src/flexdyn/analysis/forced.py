@@ -16,8 +16,8 @@ station loads or a joint's motor torque), so no mode is truncated. The error est
 adds the aliasing ``2 tol e^{sigma t} max|y|`` and the truncation at the highest
 frequency ``Omega`` (:func:`flexdyn.analysis.impulse.truncation`: the larger of the
 neglected tail integrated by parts, ``e^{sigma t} max_{[Omega/2, Omega]} |Y| / (pi t)``,
-and the top octave's contribution); ``Omega`` is doubled until that is below
-``rtol max|y|`` for ``t >= 0.01 t_max``. Rigid-body motion is fine: ``y`` need not
+and the neglected octaves estimated from the last ones kept); ``Omega`` is doubled
+until that is below ``rtol max|y|`` for ``t >= 0.01 t_max``. Rigid-body motion is fine: ``y`` need not
 settle inside the period.
 """
 

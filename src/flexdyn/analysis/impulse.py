@@ -20,8 +20,8 @@ reported:
   the neglected octaves estimated from the last ones kept (the changes since the last
   doublings of ``Omega``, from the same samples), which holds for slowly converging
   modal sums too (an undamped beam's resonances contribute like ``Omega^-1/2`` per
-  octave with incoherent phases: there the first estimate alone was about three times
-  too small); ``Omega`` is doubled until the estimate is below ``rtol max|h|`` for
+  octave and add up in phase at some times: there the first estimate alone was 2-3
+  times too small); ``Omega`` is doubled until the estimate is below ``rtol max|h|`` for
   ``t >= 0.01 t_max`` or a size limit is reached (then the result is marked unsafe,
   with the estimate); a response that does not decay with frequency (an impulsive
   part) is marked unsafe, not hidden;
