@@ -12,8 +12,8 @@ Asserted, for every reported enclosure ``[lower, upper]`` of multiplicity ``m``:
 reference determinant (entire in omega) changes sign across it ``m`` times modulo 2 --
 the true eigenvalue is inside (containment, not a tolerance); and it does not change
 sign between consecutive enclosures (nothing skipped). The default run draws 63 chains
-(60 of up to 12 elements, 3 of 50-200); ``make test-slow`` 5000 of up to 24 and 20 of
-300-2000, on other seeds.
+(60 of up to 12 elements, 3 of 50-200); ``make test-slow`` 5000 of up to 24 (ten shards
+of 500) and 20 of 300-2000, on other seeds.
 """
 
 from __future__ import annotations
@@ -179,13 +179,17 @@ def test_long_chains_contain_the_reference(seed, n):
 
 
 @pytest.mark.slow
-@settings(max_examples=5000, deadline=None, suppress_health_check=[HealthCheck.too_slow],
+@pytest.mark.parametrize("shard", range(10))
+@settings(max_examples=500, deadline=None, suppress_health_check=[HealthCheck.too_slow],
           derandomize=True, phases=NO_SHRINK, database=None)
 @given(seed=st.integers(10**9 + 1, 2 * 10**9), n=st.integers(1, 24), count=st.integers(1, 8))
-def test_enclosures_contain_the_reference_slow(seed, n, count):
-    """5000 chains of up to 24 elements (more than two CPU hours on one core: it is one
-    hypothesis test, so `make test-slow` cannot spread it over workers)."""
-    _run(seed, n, count)
+def test_enclosures_contain_the_reference_slow(shard, seed, n, count):
+    """5000 chains of up to 24 elements, in ten shards of 500 so that `make test-slow`
+    spreads them over its workers (about three CPU hours in all).
+
+    The shards draw the same derandomized sequence of (seed, n, count); the seed given to
+    the chain's random generator is moved by ``shard * 10**9``, so the chains differ."""
+    _run(seed + shard * 10**9, n, count)
 
 
 @pytest.mark.slow
