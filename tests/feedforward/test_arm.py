@@ -46,14 +46,14 @@ def arm_study(tmp_path_factory):
     r = _run(tmp)
     assert r.returncode == 0, r.stderr
     return json.loads(r.stdout), json.loads((tmp / "out" / "results.json").read_text()), \
-        (tmp / "out" / "report.txt").read_text()
+        (tmp / "out" / "report.txt").read_text(), r.stderr
 
 
 def test_feedforward_plus_stable_feedback_tenfold_on_the_exact_arm(arm_study):
     """Acceptance: a hub joint (motor, gear), a tip mass; FF + the stable collocated loop
     at least 10x smaller RMS tip error than that loop alone, on the exact arm (measured
     about 90x)."""
-    runs, results, _ = arm_study
+    runs, results, _, _ = arm_study
     by = {(d["method"], d["feedback"]): d for d in runs}
     ff, fb = by[("steering", "hub_pd")], by[("feedback", "hub_pd")]
     assert ff["stable"] and fb["stable"] and ff["spectral_radius"] < 1.0
@@ -63,7 +63,7 @@ def test_feedforward_plus_stable_feedback_tenfold_on_the_exact_arm(arm_study):
 
 
 def test_every_loop_reports_its_stability_and_an_unstable_one_is_flagged(arm_study):
-    runs, results, report = arm_study
+    runs, results, report, _ = arm_study
     loops = results["design"]["loops"]
     assert set(loops) == {"hub_pd", "tip_pd"}
     assert loops["hub_pd"]["stable"] and not loops["tip_pd"]["stable"]
@@ -72,6 +72,16 @@ def test_every_loop_reports_its_stability_and_an_unstable_one_is_flagged(arm_stu
         assert (d["stable"] is None) == (d["feedback"] is None)
     assert "tip_pd (kp = 400, kd = 20): closed-loop spectral radius" in report
     assert "UNSTABLE" in report
+
+
+def test_the_figures_name_the_design_form_and_fit_their_layout(arm_study):
+    """The validation figure's legend named the design model by its certificate (a
+    300-character sentence), which no layout fits: matplotlib warned "Tight layout not
+    applied" on every arm study. The form is the configuration's, as in the report."""
+    _, results, report, stderr = arm_study
+    assert "Tight layout not applied" not in stderr
+    assert "Warning" not in stderr, stderr
+    assert f"G~ (N_m = 3, {results['design']['form']}) vs exact arm" in report
 
 
 def test_spectral_radius_against_python_control_interconnection():

@@ -90,3 +90,22 @@ def test_rate_bounds_with_free_end_control_ends_at_the_bound_and_says_so(tmp_pat
     code, out = _cli(tmp_path, capsys, data, "--json")
     res = json.loads(out)
     assert res["notes"] == [] and res["verification"]["spillover"] < 1e-9
+
+
+def test_an_exact_arm_response_short_of_its_tolerance_says_so():
+    """The exact-arm verification's inverse FFT can stop at its size limit above its
+    tolerance (the Book arm study's hub: 1.8e-5 at 6.4e5 rad/s); the text report must say
+    so, as the JSON does, not only print the error estimates."""
+    from dataclasses import replace
+
+    from flexdyn.slew.chain import ArmVerification
+
+    design = {"flexible_modes": 1, "frequencies_hz": [10.0], "rigid_body_modes": 1,
+              "static_correction": False, "damping": "neglect"}
+    why = "truncation at 6.41e+05 rad/s leaves an estimated error of 1.80e-05"
+    v = ArmVerification(t_final=1.0, window=1.0, outputs={}, path=[], spillover=False,
+                        method="m", design=design, omega_max=6.41e5, unsafe=why)
+    assert [ln for ln in v.lines() if "UNSAFE" in ln] == [
+        f"    UNSAFE: {why}, above the response's tolerance; the +/- estimates above are the "
+        "errors reached, and the path verdicts use them"]
+    assert not [ln for ln in replace(v, unsafe="").lines() if "UNSAFE" in ln]

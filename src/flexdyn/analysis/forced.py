@@ -143,11 +143,14 @@ def forced_response(chain, *, input, outputs, breakpoints, values, t_max, values
     n = 1 << max(int(n_min) - 1, 1).bit_length()      # a power of two (the octaves)
     if samples_per_unit:
         n = max(n, int(2 ** np.ceil(np.log2(samples_per_unit * T))))
+    Y = np.empty((0, len(ops)), dtype=complex)
     while True:
         omega = dw * np.arange(n)
         s = sigma + 1j * omega
-        Y = transfer(chain, input=ip, outputs=ops, s=s) * \
-            _input_transform(s, bp[:-1], bp[1:], v, ve)[:, None]
+        # a doubling keeps the spacing: the frequencies already evaluated stay
+        fresh = s[Y.shape[0]:]
+        Y = np.concatenate([Y, transfer(chain, input=ip, outputs=ops, s=fresh)
+                            * _input_transform(fresh, bp[:-1], bp[1:], v, ve)[:, None]])
         if not np.all(np.isfinite(Y)):
             raise NumericalError("the frequency response is singular on the window line",
                                  status="singular-response",

@@ -18,7 +18,7 @@ from flexdyn.errors import InputError
 from flexdyn.tmm.program import station_states
 from flexdyn.tmm.laplace import Laplace
 
-__all__ = ["frequency_response", "FrequencyResponse", "omega_grid", "UNITS"]
+__all__ = ["frequency_response", "responses", "FrequencyResponse", "omega_grid", "UNITS"]
 
 UNITS = {("V", "w"): "m/N", ("V", "psi"): "rad/N", ("V", "M"): "N m/N", ("V", "V"): "N/N",
          ("M", "w"): "m/(N m)", ("M", "psi"): "rad/(N m)", ("M", "M"): "N m/(N m)",
@@ -161,6 +161,38 @@ def omega_grid(text: str, *, log: bool, what: str = "--omega") -> np.ndarray:
     return np.linspace(lo, hi, n)
 
 
+def _responses(chain, lap, input, outputs):
+    """``(n_s, n_out)`` responses of ``outputs`` ((station, quantity) pairs) to a unit load
+    ``input`` (station, force), all from one sweep of ``chain`` at ``lap``."""
+    K = chain.kind
+    i_st, i_kind = input
+    f = np.zeros((lap.n, K.d, 1), dtype=lap.dtype)
+    f[:, K.forces.index(i_kind), 0] = 1.0
+    stations = sorted({st for st, _ in outputs})
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        states = station_states(chain.program, lap, loads={i_st: f}, nrhs=1,
+                                stations=stations)
+    out = np.empty((lap.n, len(outputs)), dtype=complex)
+    for j, (st, q) in enumerate(outputs):
+        u, p = states[st]
+        out[:, j] = u[:, K.dofs.index(q), 0] if q in K.dofs else p[:, K.forces.index(q), 0]
+    return out
+
+
+def responses(chain, *, input: str, outputs, s) -> np.ndarray:
+    """``H(s)`` of several outputs to one load, shape ``(n_s, n_out)``, in one sweep.
+
+    ``input`` is ``"STATION:V|M"`` and ``outputs`` are ``"STATION:w|psi|M|V"`` as in
+    :func:`frequency_response` (a chain, not a structure).
+    """
+    K = chain.kind
+    inp = parse_station_quantity(input, chain, allowed=K.forces, what="--input")
+    outs = [parse_station_quantity(o, chain, allowed=K.public_names, what="--output")
+            for o in outputs]
+    return _responses(chain, Laplace.from_s(np.atleast_1d(np.asarray(s, dtype=complex))),
+                      inp, outs)
+
+
 def frequency_response(chain, *, input: str | tuple, output: str | tuple,
                        omega=None, s=None) -> FrequencyResponse:
     """Frequency response of one state variable to a unit harmonic load.
@@ -207,14 +239,7 @@ def frequency_response(chain, *, input: str | tuple, output: str | tuple,
     else:
         lap = Laplace.from_s(s)
         axis = lap.s
-    forces, dofs = K.forces, K.dofs
-    f = np.zeros((lap.n, K.d, 1), dtype=lap.dtype)
-    f[:, forces.index(i_kind), 0] = 1.0
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        u, p = station_states(chain.program, lap, loads={i_st: f}, nrhs=1,
-                              stations=[o_st])[o_st]
-    comp = (u, dofs.index(o_q)) if o_q in dofs else (p, forces.index(o_q))
-    h = comp[0][:, comp[1], 0].astype(complex)
+    h = _responses(chain, lap, (i_st, i_kind), [(o_st, o_q)])[:, 0]
     return FrequencyResponse(omega=np.asarray(axis), response=h, input_station=i_st,
                              input_kind=i_kind, output_station=o_st, output_quantity=o_q,
                              units=_units(i_kind, o_q), model_name=chain.name)

@@ -213,9 +213,12 @@ def _response(chain, input, output, t_max, tol, step, n_max, growth, rtol):
         return (h.response / s if step else h.response), h
     n = 2048
     unsafe = ""
+    vals = np.empty(0, dtype=complex)
     while True:
         omega = dw * np.arange(n)
-        vals, meta = H(omega)
+        # a doubling keeps the spacing: the frequencies already evaluated stay
+        fresh, meta = H(omega[vals.size:])
+        vals = np.concatenate([vals, fresh])
         if not np.all(np.isfinite(vals)):
             raise InputError("the frequency response is singular on the window line; "
                              "choose another t_max", item="--t-max")

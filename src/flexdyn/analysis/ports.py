@@ -24,7 +24,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from flexdyn.analysis.frf import frequency_response
+from flexdyn.analysis.frf import responses
 from flexdyn.errors import InputError
 
 __all__ = ["Port", "input_port", "output_port", "open_chain", "transfer", "rotation_names"]
@@ -149,11 +149,12 @@ def transfer(chain, *, input: Port, outputs, s) -> np.ndarray:
     """
     s = np.atleast_1d(np.asarray(s, dtype=complex))
     out = np.zeros((s.size, len(outputs)), complex)
-    for i, o in enumerate(outputs):
-        for ti, wi in input.terms:
+    terms = sorted({to for o in outputs for to, _ in o.terms})
+    for ti, wi in input.terms:            # one sweep per input term, every output from it
+        h = responses(chain, input=ti, outputs=terms, s=s)
+        for i, o in enumerate(outputs):
             for to, wo in o.terms:
-                out[:, i] += wi * wo * frequency_response(chain, input=ti, output=to,
-                                                          s=s).response
+                out[:, i] += wi * wo * h[:, terms.index(to)]
     if input.joint is not None:
         out *= _joint_filter(chain.elements[input.joint], s)[:, None]
     return out

@@ -607,7 +607,7 @@ def run_study(*, settings: StudySettings, source: str | None = None) -> Feedforw
     loops = _loops(s, meas, design, plant, outputs)
     feeds = _feeds(s, d, y_star, k)
     runs, metrics = _simulate(s, feeds, loops, plant, outputs, meas, y_star, k)
-    validation = compare_with_plant(design=design, plant=cont, plant_name=(
+    validation = compare_with_plant(design=design, plant=cont, form=s.form, plant_name=(
         "FE" if s.plant == "fe" else "exact arm"))
     frequencies = compare_frequencies(modal=lm, fe=fe) if (lm is not None and fe is not None) \
         else None

@@ -78,12 +78,14 @@ def validation_grid(omega_1: float, omega_top: float) -> tuple[float, float, flo
     return dt, duration, width
 
 
-def compare_with_plant(*, design, plant, plant_name: str = "plant", dt: float | None = None,
-                       duration: float | None = None, torque=None) -> TimeResponseComparison:
+def compare_with_plant(*, design, plant, plant_name: str = "plant", form: str | None = None,
+                       dt: float | None = None, duration: float | None = None, torque=None
+                       ) -> TimeResponseComparison:
     """Exact zero-order-hold simulations of ``G~`` (``design``, a ModalModel) and of the
     simulation plant (a continuous :class:`~flexdyn.feedforward.plant.ModalPlant`, every
     mode). Without ``dt``/``duration``/``torque`` they come from :func:`validation_grid`
-    and :func:`torque_pulse` (amplitude: 1 N m per kg m^2 of rigid inertia)."""
+    and :func:`torque_pulse` (amplitude: 1 N m per kg m^2 of rigid inertia). ``form``
+    names the design model's form in the figure (default: the model's ``source``)."""
     from flexdyn.feedforward.plant import ModalPlant
 
     w = np.abs(design.eigenvalues)
@@ -105,7 +107,7 @@ def compare_with_plant(*, design, plant, plant_name: str = "plant", dt: float | 
     el = float(np.linalg.norm(y_modal - y_fe) / max(np.linalg.norm(y_fe - y_rigid), 1e-300))
     return TimeResponseComparison(t=t, u=u, y_fe=y_fe, y_modal=y_modal, y_rigid=y_rigid,
                                   rel_rms_total=tot, rel_rms_elastic=el,
-                                  n_modes=int(w.size), form=design.source,
+                                  n_modes=int(w.size), form=form or design.source,
                                   n_elements=0, dt=float(dt), width=float(width),
                                   plant_name=plant_name)
 

@@ -7,6 +7,8 @@ Each function takes a results object and returns a matplotlib Figure:
 
 from __future__ import annotations
 
+import textwrap
+
 import numpy as np
 
 from flexdyn.plotting import pyplot
@@ -130,8 +132,11 @@ def validation(comparison):
     ax[2].legend(fontsize=8)
     for a in ax:
         a.grid(True, alpha=0.3)
-    ax[0].set_title(f"G~ vs {c.plant_name} (cf. paper Fig. 2): relative RMS difference "
-                    f"{100 * c.rel_rms_total:.3f} %, elastic {100 * c.rel_rms_elastic:.2f} %")
+    # a plant's name can be a sentence ("exact arm: modal model with every mode below
+    # ..."): wrapped, so that the layout fits it
+    ax[0].set_title(textwrap.fill(f"G~ vs {c.plant_name} (cf. paper Fig. 2): relative RMS "
+                                  f"difference {100 * c.rel_rms_total:.3f} %, elastic "
+                                  f"{100 * c.rel_rms_elastic:.2f} %", 90), fontsize=9)
     fig.tight_layout()
     return fig
 

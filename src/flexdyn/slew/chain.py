@@ -155,6 +155,9 @@ class ArmVerification:
                        f"{p['violation_rel']:.2e}); design model {p['design_peak']:.6g}")
         if self.spillover:
             out.append("    SPILLOVER: the exact arm breaks a path constraint")
+        if self.unsafe:
+            out.append(f"    UNSAFE: {self.unsafe}, above the response's tolerance; the +/- "
+                       "estimates above are the errors reached, and the path verdicts use them")
         return out
 
 
