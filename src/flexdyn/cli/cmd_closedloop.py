@@ -5,39 +5,9 @@ from __future__ import annotations
 import json
 import sys
 
+from flexdyn.cli.argtypes import PLOT_HELP, positive_float, positive_int
+
 __all__ = ["register", "eigenvalue_table"]
-
-
-def _positive_int(limit=None, what="values"):
-    import argparse
-
-    def parse(text):
-        try:
-            v = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") \
-                from None
-        if v < 1:
-            raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
-        if limit is not None and v > limit:
-            from flexdyn.limits import limit_message
-
-            raise argparse.ArgumentTypeError(limit_message(v, limit=limit, what=what))
-        return v
-    return parse
-
-
-def _positive_float(text):
-    import argparse
-    import math
-
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
-    if not (math.isfinite(v) and v > 0):
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
-    return v
 
 
 def _scheduler(text):
@@ -55,8 +25,6 @@ def _scheduler(text):
 _MODEL = "model file (YAML; damped or controlled chains, see the README)"
 _REGION = ("rectangle of the s-plane RE_MIN:RE_MAX:IM_MIN:IM_MAX, all in rad/s (a value "
            "may start with '-')")
-_PLOT = ("also draw the figure into FILE (the suffix picks the format: .png, .pdf, .svg, ...; "
-         "the folder must exist)")
 _PROGRESS = "print one line per stage on stderr (for logs, CI and redirected output)"
 _INPUT = ("unit load at a station (0 = left end, k = after element k, left, right): V (force) "
           "or M (couple) on straight arms; N, V, M on planar frames; N, Vy, Vz, T, My, Mz on "
@@ -89,18 +57,18 @@ def register(sub):
     p.add_argument("model", help=_MODEL)
     p.add_argument("--input", required=True, metavar="STATION:LOAD", help=_INPUT)
     p.add_argument("--output", required=True, metavar="STATION:QUANTITY", help=_OUTPUT)
-    p.add_argument("--t-max", required=True, type=_positive_float, metavar="T",
+    p.add_argument("--t-max", required=True, type=positive_float, metavar="T",
                    help="duration of the response in seconds (> 0)")
     p.add_argument("--step", action="store_true",
                    help="unit step response (units of H, e.g. m/N) instead of the unit "
                         "impulse response (units of H per second, e.g. m/(N s))")
-    p.add_argument("--rtol", type=_positive_float, default=1e-6, metavar="RTOL",
+    p.add_argument("--rtol", type=positive_float, default=1e-6, metavar="RTOL",
                    help="target error relative to the peak response (default 1e-6); a response "
                         "that cannot reach it with 2^20 frequencies is UNSAFE (exit 3)")
     p.add_argument("--json", action="store_true",
                    help="print one JSON object: status, units, t, y, error, error_estimate, "
                         "...; on exit 3 the status and message only")
-    p.add_argument("--plot", metavar="FILE", help=_PLOT)
+    p.add_argument("--plot", metavar="FILE", help=PLOT_HELP)
     p.add_argument("--progress", action="store_true", help=_PROGRESS)
     p.set_defaults(func=_impulse)
 
@@ -108,7 +76,8 @@ def register(sub):
                        description="A real modal state-space model (A, B, C, D) of the chain "
                                    "between the given inputs and outputs, written to FILE.")
     p.add_argument("model", help=_MODEL)
-    p.add_argument("--modes", type=_positive_int(MAX_MODAL_MODES, "the modes of a modal model"), required=True,
+    p.add_argument("--modes", type=positive_int(MAX_MODAL_MODES, "the modes of a modal model"),
+                   required=True,
                    help=f"number of modes (complex-conjugate pairs count once; at most "
                         f"{MAX_MODAL_MODES})")
     p.add_argument("--input", action="append", required=True, metavar="STATION:LOAD",
@@ -128,7 +97,7 @@ def register(sub):
                         "e.g. elements[1].section.outer_radius=0.03:0.08:11")
     p.add_argument("--eigenvalues", required=True, metavar="RE_MIN:RE_MAX:IM_MIN:IM_MAX",
                    help=_REGION)
-    p.add_argument("--workers", type=_positive_int(), default=None,
+    p.add_argument("--workers", type=positive_int(), default=None,
                    help="local worker processes (default: the machine's cores; 1 = none)")
     p.add_argument("--scheduler", type=_scheduler, metavar="ADDRESS",
                    help="run on a dask.distributed cluster instead: its scheduler address, "

@@ -8,52 +8,13 @@ from __future__ import annotations
 import json
 import sys
 
+from flexdyn.cli.argtypes import PLOT_HELP, positive_float, positive_int
+
 __all__ = ["register"]
-
-
-def _positive_int(text):
-    import argparse
-
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
-    return v
-
-
-def _positive_float(text):
-    import argparse
-    import math
-
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
-    if not (math.isfinite(v) and v > 0):
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
-    return v
-
-
-def _limited_int(limit, what):
-    """An argparse type: a positive integer at most ``limit`` (checked before any work)."""
-    import argparse
-
-    def parse(text):
-        v = _positive_int(text)
-        if v > limit:
-            from flexdyn.limits import limit_message
-
-            raise argparse.ArgumentTypeError(limit_message(v, limit=limit, what=what))
-        return v
-    return parse
 
 
 _MODEL_HELP = "model file (YAML; see the README's tour)"
 _JSON_HELP = "print one JSON object on stdout instead of the table"
-_PLOT_HELP = ("also draw the figure into FILE (the suffix picks the format: .png, .pdf, .svg, "
-              "...; the folder must exist)")
 
 
 def register(sub):
@@ -65,9 +26,9 @@ def register(sub):
                                    "missed below the bound.")
     p.add_argument("model", help=_MODEL_HELP)
     g = p.add_mutually_exclusive_group(required=True)
-    g.add_argument("--count", type=_limited_int(MAX_FREQUENCIES, "the number of frequencies"),
+    g.add_argument("--count", type=positive_int(MAX_FREQUENCIES, "the number of frequencies"),
                    help=f"number of lowest nonzero frequencies (1..{MAX_FREQUENCIES})")
-    g.add_argument("--omega-max", type=_positive_float, metavar="OMEGA",
+    g.add_argument("--omega-max", type=positive_float, metavar="OMEGA",
                    help="all frequencies below OMEGA (rad/s)")
     p.add_argument("--json", action="store_true",
                    help=_JSON_HELP + ": omega, hz, lower, upper, multiplicity, certificate")
@@ -95,16 +56,16 @@ def register(sub):
                      help=_JSON_HELP + ": model, transfer_function, units, omega, re, im")
     fmt.add_argument("--csv", action="store_true",
                      help="print CSV (a first comment line names H and its units)")
-    p.add_argument("--plot", metavar="FILE", help=_PLOT_HELP + "; a Bode plot")
+    p.add_argument("--plot", metavar="FILE", help=PLOT_HELP + "; a Bode plot")
     p.set_defaults(func=_frf)
 
     p = sub.add_parser("modes", help="mode shape of one mode along the arm",
                        description="Mode shape of one undamped mode, sampled along the chain, "
                                    "with its certified frequency and a Rayleigh-quotient check.")
     p.add_argument("model", help=_MODEL_HELP)
-    p.add_argument("--mode", type=_limited_int(MAX_MODE, "the mode number"), required=True,
+    p.add_argument("--mode", type=positive_int(MAX_MODE, "the mode number"), required=True,
                    help=f"mode number (1 = lowest nonzero frequency; at most {MAX_MODE})")
-    p.add_argument("--points", type=_limited_int(MAX_POINTS_PER_MEMBER, "the points per member"),
+    p.add_argument("--points", type=positive_int(MAX_POINTS_PER_MEMBER, "the points per member"),
                    default=21,
                    help=f"points per member, both ends included (default 21, at most "
                         f"{MAX_POINTS_PER_MEMBER})")
@@ -113,7 +74,7 @@ def register(sub):
                         "mass, 1 kg (mass)")
     p.add_argument("--json", action="store_true",
                    help=_JSON_HELP + ": x, the state along the arm, omega, verification")
-    p.add_argument("--plot", metavar="FILE", help=_PLOT_HELP)
+    p.add_argument("--plot", metavar="FILE", help=PLOT_HELP)
     p.set_defaults(func=_modes)
 
     p = sub.add_parser("run", help="the model's analyses: figures, data and a report",
