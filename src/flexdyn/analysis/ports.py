@@ -85,40 +85,34 @@ def _is_joint(spec):
 
 def input_port(chain, spec, *, what="input") -> Port:
     """Resolve an input specification (module docstring)."""
-    if not isinstance(spec, str):
-        raise InputError(f"expected STATION:LOAD or joint[:K], got {spec!r}", item=what)
-    if not _is_joint(spec):
-        _check_station(chain, spec, what, inputs=True)
-        return Port(spec=spec, terms=((spec, 1.0),))
-    k = _joint_index(chain, spec, what)
-    el = chain.elements[k]
-    couple, _ = rotation_names(chain, el.axis)
-    if el.to == "ground":
-        return Port(spec=spec, terms=((f"{k + 1}:{couple}", 1.0),), joint=k)
-    return Port(spec=spec, terms=((f"{k + 1}:{couple}", 1.0), (f"{k}:{couple}", -1.0)), joint=k)
-
-
-def _check_station(chain, spec, what, *, inputs):
-    from flexdyn.analysis.stations import parse_station_quantity
-
-    K = chain.kind
-    allowed = K.forces if inputs else K.public_names
-    parse_station_quantity(spec, chain, allowed=allowed, what=what)
+    return _port(chain, spec, what, inputs=True)
 
 
 def output_port(chain, spec, *, what="output") -> Port:
     """Resolve an output specification (module docstring)."""
+    return _port(chain, spec, what, inputs=False)
+
+
+def _port(chain, spec, what, *, inputs):
+    """A station's load or quantity, or a joint's relative couple or rotation: the couple
+    (input) or rotation (output) after the joint minus the one before it (a joint to
+    ground: the one after it)."""
     if not isinstance(spec, str):
-        raise InputError(f"expected STATION:QUANTITY or joint[:K], got {spec!r}", item=what)
+        kind = "LOAD" if inputs else "QUANTITY"
+        raise InputError(f"expected STATION:{kind} or joint[:K], got {spec!r}", item=what)
     if not _is_joint(spec):
-        _check_station(chain, spec, what, inputs=False)
+        from flexdyn.analysis.stations import parse_station_quantity
+
+        parse_station_quantity(spec, chain, allowed=chain.kind.forces if inputs
+                               else chain.kind.public_names, what=what)
         return Port(spec=spec, terms=((spec, 1.0),))
     k = _joint_index(chain, spec, what)
     el = chain.elements[k]
-    _, rot = rotation_names(chain, el.axis)
+    couple, rot = rotation_names(chain, el.axis)
+    q = couple if inputs else rot
     if el.to == "ground":
-        return Port(spec=spec, terms=((f"{k + 1}:{rot}", 1.0),), joint=k)
-    return Port(spec=spec, terms=((f"{k + 1}:{rot}", 1.0), (f"{k}:{rot}", -1.0)), joint=k)
+        return Port(spec=spec, terms=((f"{k + 1}:{q}", 1.0),), joint=k)
+    return Port(spec=spec, terms=((f"{k + 1}:{q}", 1.0), (f"{k}:{q}", -1.0)), joint=k)
 
 
 def open_chain(chain, inputs):
