@@ -187,8 +187,9 @@ def test_enclosures_contain_the_reference_slow(shard, seed, n, count):
     """5000 chains of up to 24 elements, in ten shards of 500 so that `make test-slow`
     spreads them over its workers (about three CPU hours in all).
 
-    The shards draw the same derandomized sequence of (seed, n, count); the seed given to
-    the chain's random generator is moved by ``shard * 10**9``, so the chains differ."""
+    Each shard's derandomized draws depend on its test id; the seed given to the chain's
+    random generator is moved by ``shard * 10**9`` as well, so that no two shards can
+    build the same chain."""
     _run(seed + shard * 10**9, n, count)
 
 

@@ -163,24 +163,29 @@ def omega_grid(text: str, *, log: bool, what: str = "--omega") -> np.ndarray:
 
 def _responses(chain, lap, input, outputs):
     """``(n_s, n_out)`` responses of ``outputs`` ((station, quantity) pairs) to a unit load
-    ``input`` (station, force), all from one sweep of ``chain`` at ``lap``."""
+    ``input`` (station, force): one solution of ``chain`` at ``lap`` per output station.
+
+    One station at a time: the solution at several stations in one call records the
+    sweep's state at every node between them, memory ``n_s x`` chain length."""
     K = chain.kind
     i_st, i_kind = input
     f = np.zeros((lap.n, K.d, 1), dtype=lap.dtype)
     f[:, K.forces.index(i_kind), 0] = 1.0
-    stations = sorted({st for st, _ in outputs})
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        states = station_states(chain.program, lap, loads={i_st: f}, nrhs=1,
-                                stations=stations)
     out = np.empty((lap.n, len(outputs)), dtype=complex)
-    for j, (st, q) in enumerate(outputs):
-        u, p = states[st]
-        out[:, j] = u[:, K.dofs.index(q), 0] if q in K.dofs else p[:, K.forces.index(q), 0]
+    for st in sorted({st for st, _ in outputs}):
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            u, p = station_states(chain.program, lap, loads={i_st: f}, nrhs=1,
+                                  stations=[st])[st]
+        for j, (sj, q) in enumerate(outputs):
+            if sj == st:
+                out[:, j] = u[:, K.dofs.index(q), 0] if q in K.dofs else \
+                    p[:, K.forces.index(q), 0]
     return out
 
 
 def responses(chain, *, input: str, outputs, s) -> np.ndarray:
-    """``H(s)`` of several outputs to one load, shape ``(n_s, n_out)``, in one sweep.
+    """``H(s)`` of several outputs to one load, shape ``(n_s, n_out)``, one solution per
+    output station (outputs at the same station share it).
 
     ``input`` is ``"STATION:V|M"`` and ``outputs`` are ``"STATION:w|psi|M|V"`` as in
     :func:`frequency_response` (a chain, not a structure).

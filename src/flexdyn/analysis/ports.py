@@ -144,7 +144,7 @@ def transfer(chain, *, input: Port, outputs, s) -> np.ndarray:
     s = np.atleast_1d(np.asarray(s, dtype=complex))
     out = np.zeros((s.size, len(outputs)), complex)
     terms = sorted({to for o in outputs for to, _ in o.terms})
-    for ti, wi in input.terms:            # one sweep per input term, every output from it
+    for ti, wi in input.terms:            # every output of an input term together
         h = responses(chain, input=ti, outputs=terms, s=s)
         for i, o in enumerate(outputs):
             for to, wo in o.terms:

@@ -132,8 +132,7 @@ def validation(comparison):
     ax[2].legend(fontsize=8)
     for a in ax:
         a.grid(True, alpha=0.3)
-    # a plant's name can be a sentence ("exact arm: modal model with every mode below
-    # ..."): wrapped, so that the layout fits it
+    # wrapped, so that the layout fits a long title in the figure's width
     ax[0].set_title(textwrap.fill(f"G~ vs {c.plant_name} (cf. paper Fig. 2): relative RMS "
                                   f"difference {100 * c.rel_rms_total:.3f} %, elastic "
                                   f"{100 * c.rel_rms_elastic:.2f} %", 90), fontsize=9)
