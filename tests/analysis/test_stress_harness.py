@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, Phase, given, settings, strategies as st
+from hypothesis import HealthCheck, Phase, assume, given, settings, strategies as st
 
 from flexdyn.analysis.frequencies import natural_frequencies
 from flexdyn.errors import ModelError, NumericalError
@@ -178,19 +178,37 @@ def test_long_chains_contain_the_reference(seed, n):
     _run(seed, n, 4, parallel=False)
 
 
+def _shard(shard, examples):
+    """``examples`` distinct random chains of up to 24 elements, checked; returns how many.
+
+    A chain is its ``(seed, n)``: a pair drawn again (hypothesis repeats some: about a
+    third of 500 draws), an invalid random chain and an honest refusal do not count
+    (``assume``), so that every shard checks ``examples`` different chains. The chain's
+    random generator gets ``seed + shard * 10**9``: no two shards build the same chain."""
+    seen, checked = set(), []
+
+    @settings(max_examples=examples, deadline=None, derandomize=True, phases=NO_SHRINK,
+              database=None, suppress_health_check=[HealthCheck.too_slow,
+                                                    HealthCheck.filter_too_much])
+    @given(seed=st.integers(10**9 + 1, 2 * 10**9), n=st.integers(1, 24),
+           count=st.integers(1, 8))
+    def run(seed, n, count):
+        assume((seed, n) not in seen)
+        res = _run(seed + shard * 10**9, n, count)
+        seen.add((seed, n))
+        assume(res is not None)
+        checked.append((seed, n))
+
+    run()
+    return len(checked)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("shard", range(10))
-@settings(max_examples=500, deadline=None, suppress_health_check=[HealthCheck.too_slow],
-          derandomize=True, phases=NO_SHRINK, database=None)
-@given(seed=st.integers(10**9 + 1, 2 * 10**9), n=st.integers(1, 24), count=st.integers(1, 8))
-def test_enclosures_contain_the_reference_slow(shard, seed, n, count):
-    """5000 chains of up to 24 elements, in ten shards of 500 so that `make test-slow`
-    spreads them over its workers (about three CPU hours in all).
-
-    Each shard's derandomized draws depend on its test id; the seed given to the chain's
-    random generator is moved by ``shard * 10**9`` as well, so that no two shards can
-    build the same chain."""
-    _run(seed + shard * 10**9, n, count)
+def test_enclosures_contain_the_reference_slow(shard):
+    """5000 different chains of up to 24 elements, in ten shards of 500 so that `make
+    test-slow` spreads them over its workers (about three CPU hours in all)."""
+    assert _shard(shard, 500) == 500
 
 
 @pytest.mark.slow
