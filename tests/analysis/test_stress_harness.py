@@ -11,9 +11,9 @@ matrices, joint mechanics and parallel condensation, in 40+ digit mpmath).
 Asserted, for every reported enclosure ``[lower, upper]`` of multiplicity ``m``: the
 reference determinant (entire in omega) changes sign across it ``m`` times modulo 2 --
 the true eigenvalue is inside (containment, not a tolerance); and it does not change
-sign between consecutive enclosures (nothing skipped). The default run draws 63 chains
-(60 of up to 12 elements, 3 of 50-200); ``make test-slow`` 5000 of up to 24 (ten shards
-of 500) and 20 of 300-2000, on other seeds.
+sign between consecutive enclosures (nothing skipped). The default run checks 203
+different chains (200 of up to 12 elements, 3 of 50-200); ``make test-slow`` 5000 of up
+to 24 (ten shards of 500, no two alike) and 20 of 300-2000, on other seeds.
 """
 
 from __future__ import annotations
@@ -164,11 +164,9 @@ def _run(seed, n, count, parallel=True):
 NO_SHRINK = (Phase.explicit, Phase.reuse, Phase.generate)
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow],
-          derandomize=True, phases=NO_SHRINK)
-@given(seed=st.integers(0, 10**9), n=st.integers(1, 12), count=st.integers(1, 6))
-def test_enclosures_contain_the_reference(seed, n, count):
-    _run(seed, n, count)
+def test_enclosures_contain_the_reference():
+    """200 different chains of up to 12 elements."""
+    assert _distinct(200, seeds=(0, 10**9), n_max=12, count_max=6) == 200
 
 
 @settings(max_examples=3, deadline=None, suppress_health_check=[HealthCheck.too_slow],
@@ -178,23 +176,22 @@ def test_long_chains_contain_the_reference(seed, n):
     _run(seed, n, 4, parallel=False)
 
 
-def _shard(shard, examples):
-    """``examples`` distinct random chains of up to 24 elements, checked; returns how many.
+def _distinct(examples, *, seeds, n_max, count_max, offset=0):
+    """``examples`` different random chains of 1 to ``n_max`` elements checked (their
+    lowest 1 to ``count_max`` frequencies); returns how many were.
 
     A chain is its ``(seed, n)``: a pair drawn again (hypothesis repeats some: about a
     third of 500 draws), an invalid random chain and an honest refusal do not count
-    (``assume``), so that every shard checks ``examples`` different chains. The chain's
-    random generator gets ``seed + shard * 10**9``: no two shards build the same chain."""
+    (``assume``). The chain's random generator gets ``seed + offset``."""
     seen, checked = set(), []
 
     @settings(max_examples=examples, deadline=None, derandomize=True, phases=NO_SHRINK,
               database=None, suppress_health_check=[HealthCheck.too_slow,
                                                     HealthCheck.filter_too_much])
-    @given(seed=st.integers(10**9 + 1, 2 * 10**9), n=st.integers(1, 24),
-           count=st.integers(1, 8))
+    @given(seed=st.integers(*seeds), n=st.integers(1, n_max), count=st.integers(1, count_max))
     def run(seed, n, count):
         assume((seed, n) not in seen)
-        res = _run(seed + shard * 10**9, n, count)
+        res = _run(seed + offset, n, count)
         seen.add((seed, n))
         assume(res is not None)
         checked.append((seed, n))
@@ -208,7 +205,8 @@ def _shard(shard, examples):
 def test_enclosures_contain_the_reference_slow(shard):
     """5000 different chains of up to 24 elements, in ten shards of 500 so that `make
     test-slow` spreads them over its workers (about three CPU hours in all)."""
-    assert _shard(shard, 500) == 500
+    assert _distinct(500, seeds=(10**9 + 1, 2 * 10**9), n_max=24, count_max=8,
+                     offset=shard * 10**9) == 500
 
 
 @pytest.mark.slow
