@@ -256,3 +256,34 @@ def test_a_ground_spring_inside_a_parallel_branch_restrains_the_chain(where):
     assert chain.rigid_body_modes() == 1
     res = check(chain, ref, 4)
     assert res is not None and res.rigid_body_modes == 1
+
+
+@pytest.mark.parametrize("seed, n, rigid", [(1_375_978_267, 13, 0), (3_103_512_931, 22, 1)])
+def test_a_chain_whose_count_is_nowhere_certain_is_refused_after_a_few_counts(seed, n, rigid):
+    """Two chains of the slow harness (shards 0 and 2) whose counts are certain at no
+    frequency: the search for a low bound climbed by factors of four while each count
+    cost more (31 s at 4.5e5 rad/s, where the count was 2167), for hours. Now it stops
+    once the count it cannot certify is past the first few modes: an honest refusal
+    after at most 16 counts (measured 14 for both). The reference confirms the modes
+    below the point where it stopped: its determinant changes sign below it."""
+    import random
+
+    chain, ref = build(random.Random(seed), n)
+    prog = chain.program
+    calls = []
+    original = type(prog).count_below
+
+    def counted(self, w, **kw):
+        calls.append(w)
+        assert len(calls) <= 16, "the low-bound search does not stop"
+        return original(self, w, **kw)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(type(prog), "count_below", counted)
+        with pytest.raises(NumericalError) as info:
+            natural_frequencies(chain, count=3)
+    assert info.value.status == "uncertain-count", len(calls)
+    assert prog.rigid_body_modes() == rigid
+    stop = float(np.ravel(calls[-1])[0])
+    assert mp_chain.sign(ref, stop * 1e-3) != mp_chain.sign(ref, stop) or \
+        mp_chain.sign(ref, stop / 2) != mp_chain.sign(ref, stop)

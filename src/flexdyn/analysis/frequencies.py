@@ -197,6 +197,11 @@ def _counter(prog):
     return fast, certified, value, state
 
 
+#: the search for a low bound gives up when the count it cannot certify is this far above
+#: the rigid-body modes (its points are then above the first natural frequencies)
+LOW_GIVE_UP = 4
+
+
 def _low_bound(prog, r, certified):
     """A frequency above zero and below the first nonzero one whose count is certain."""
     scale = prog.frequency_scale()
@@ -210,6 +215,16 @@ def _low_bound(prog, r, certified):
             lo *= 1e-2
         elif ok:             # certain and below the kinematic count: inconsistent
             break
+        elif j > r + LOW_GIVE_UP:
+            # not certain, and the count says modes lie below lo: a higher point cannot be
+            # a low bound, and each costs more than the last (a 13-element chain whose
+            # pivots are nowhere certain climbed for hours: 31 s per count at 4.5e5 rad/s)
+            raise NumericalError(
+                f"the count near zero frequency cannot be certified: no count up to "
+                f"{lo:.3g} rad/s is certain, and there the count is already {j - r} above "
+                f"the {r} rigid-body mode(s)", status="uncertain-count",
+                advice="check for extremely soft springs, tiny inertias or extreme "
+                       "parameter ratios")
         else:                # near zero the rigid modes make pivots singular: go higher
             lo *= 4.0
     raise NumericalError(
