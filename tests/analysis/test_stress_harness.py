@@ -204,7 +204,8 @@ def _distinct(examples, *, seeds, n_max, count_max, offset=0):
 @pytest.mark.parametrize("shard", range(10))
 def test_enclosures_contain_the_reference_slow(shard):
     """5000 different chains of up to 24 elements, in ten shards of 500 so that `make
-    test-slow` spreads them over its workers (about three CPU hours in all)."""
+    test-slow` spreads them over its workers (about one CPU hour in all: 300-410 s a shard,
+    all ten passed at 8a5fa98 in 30.5 minutes on two cores)."""
     assert _distinct(500, seeds=(10**9 + 1, 2 * 10**9), n_max=24, count_max=8,
                      offset=shard * 10**9) == 500
 
