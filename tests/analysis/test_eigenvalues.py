@@ -158,11 +158,25 @@ def test_parallel_elements_closed_form():
 
     b = Beam(length=1.0, EI=1.0, mass_per_length=1.0)
     chain = Chain([Parallel(branches=[[b], [b]])], left="clamped", right="free")
-    lam = np.sqrt(natural_frequencies(chain, count=8).omega)
-    cant = [1.875104068711961, 4.694091132974175, 7.854757438237613, 10.995540734875467]
+    res = natural_frequencies(chain, count=8)
+    cant = [1.875104068711961, 4.694091132974175, 7.854757438237613, 10.995540734875467,
+            14.137168391046470]
     cc = [4.730040744862704, 7.853204624095838, 10.995607838001671, 14.137165491257464]
-    ref = np.sort(np.concatenate([cant, cc]))[:8]
-    assert_allclose(lam, ref, rtol=1e-10)
+    ref = np.sort(np.concatenate([cant, cc]))          # 9: the 8th and 9th 2e-7 apart
+    # every closed-form root in its enclosure (a cluster's enclosure holds its roots)
+    i = 0
+    while i < 8:
+        m = int(res.multiplicity[i])
+        assert np.all((res.lower[i] <= ref[i:i + m] ** 2) & (ref[i:i + m] ** 2 <= res.upper[i]))
+        i += m
+    # the values of simple enclosures to 1e-10. Next to the branches' own clamped-clamped
+    # frequencies the composite's end stiffness has a pole and the enclosures are 1e-7 to
+    # 1e-5 wide; whether the near-double 14.137165 / 14.137168 is then enclosed as one
+    # cluster with separate estimates or with its midpoint depends on the last bits of
+    # numpy's SIMD kernels (AVX-512 here gave the midpoint, AVX2 the estimates)
+    simple = res.multiplicity == 1
+    assert simple[:7].all()
+    assert_allclose(np.sqrt(res.omega[simple]), ref[:8][simple], rtol=1e-10)
     # damped: Kelvin-Voigt in both branches keeps the closed form s^2 + eta wn^2 s + wn^2
     eta = 0.01
     bd = Beam(length=1.0, EI=1.0, mass_per_length=1.0, kelvin_voigt=eta)

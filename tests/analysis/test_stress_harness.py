@@ -131,19 +131,27 @@ def check(chain, ref, count):
         REFUSED.append(str(exc))
         return None
     lo, hi, m = res.lower, res.upper, res.multiplicity
+    signs = {}
+
+    def sign(x):         # each point's reference sign once (it is the costly part)
+        x = float(x)
+        if x not in signs:
+            signs[x] = mp_chain.sign(ref, x)
+        return signs[x]
+
     if len(lo):         # no root between (almost) zero and the first enclosure
-        assert mp_chain.sign(ref, lo[0] * 1e-3) == mp_chain.sign(ref, lo[0]), \
+        assert sign(lo[0] * 1e-3) == sign(lo[0]), \
             (lo[0], "root skipped below the first enclosure")
     i = 0
     prev_upper = None
     while i < len(lo):
         k = int(m[i])
         a, b = lo[i], hi[i]
-        sa, sb = mp_chain.sign(ref, a), mp_chain.sign(ref, b)
+        sa, sb = sign(a), sign(b)
         assert sa != 0 and sb != 0
         assert sa * sb == (-1) ** k, (i, a, b, k, "reference root not inside the enclosure")
         if prev_upper is not None:
-            assert mp_chain.sign(ref, prev_upper) == sa, (i, prev_upper, a, "root skipped")
+            assert sign(prev_upper) == sa, (i, prev_upper, a, "root skipped")
         prev_upper = b
         i += k
     return res
@@ -259,14 +267,42 @@ def test_a_ground_spring_inside_a_parallel_branch_restrains_the_chain(where):
     assert res is not None and res.rigid_body_modes == 1
 
 
+@pytest.mark.parametrize("left", ["sliding", "pinned"])
+@pytest.mark.parametrize("kind", ["timo", "beam"])
+def test_a_short_stiff_member_at_a_sliding_or_pinned_end_keeps_its_digits(left, kind):
+    """A member of 1e-4 of the chain at a sliding or pinned end (stiffness ``EI/h^3`` about
+    1e12, ``kGA/h`` 1e11) was condensed in stiffness form against the motion the end
+    allows, and the digits of the result went with it: enclosures 5e-2 wide at a sliding
+    end (the first frequency 9e-5 off, inside them), 7e-8 at a pinned one. The first
+    member now enters by its transfer matrix (``SweepState.member_transfer_start``).
+    Reference: the independent multiprecision determinant (containment); and the
+    enclosures below 1e-8 (measured 3.7e-13 and 4e-9)."""
+    L, EI, rhoA = 1e-4, 1.5, 1.0
+    if kind == "timo":
+        kGA = 1e3 * EI / L**2
+        rhoI = rhoA * EI / kGA
+        first = TimoshenkoBeam(length=L, EI=EI, kGA=kGA, mass_per_length=rhoA,
+                               rotary_inertia_per_length=rhoI)
+        rfirst = ("timo", L, EI, kGA, rhoA, rhoI)
+    else:
+        first, rfirst = Beam(length=L, EI=EI, mass_per_length=rhoA), ("beam", L, EI, rhoA)
+    chain = Chain([first, Beam(length=1.0, EI=1.0, mass_per_length=1.0)], left=left,
+                  right="pinned")
+    res = check(chain, (left, "pinned", [rfirst, ("beam", 1.0, 1.0, 1.0)]), 4)
+    assert res is not None and len(res.omega) == 4
+    assert res.max_relative_uncertainty < 1e-8
+
+
 @pytest.mark.parametrize("seed, n, rigid", [(1_375_978_267, 13, 0), (3_103_512_931, 22, 1)])
 def test_a_chain_whose_count_is_nowhere_certain_is_refused_after_a_few_counts(seed, n, rigid):
     """Two chains of the slow harness (shards 0 and 2) whose counts are certain at no
     frequency: the search for a low bound climbed by factors of four while each count
     cost more (31 s at 4.5e5 rad/s, where the count was 2167), for hours. Now it stops
     once the count it cannot certify is past the first few modes: an honest refusal
-    after at most 16 counts (measured 14 for both). The reference confirms the modes
-    below the point where it stopped: its determinant changes sign below it."""
+    after at most 24 counts (measured 14 for both; 18 for the first since a count at
+    440 rad/s became certain and the search went down again -- the old climb took up to
+    40, each dearer). The reference confirms the modes below the point where it stopped:
+    its determinant changes sign below it."""
     import random
 
     chain, ref = build(random.Random(seed), n)
@@ -276,7 +312,7 @@ def test_a_chain_whose_count_is_nowhere_certain_is_refused_after_a_few_counts(se
 
     def counted(self, w, **kw):
         calls.append(w)
-        assert len(calls) <= 16, "the low-bound search does not stop"
+        assert len(calls) <= 24, "the low-bound search does not stop"
         return original(self, w, **kw)
 
     with pytest.MonkeyPatch.context() as mp:

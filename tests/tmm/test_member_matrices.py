@@ -85,6 +85,24 @@ def test_clamped_count_at_known_roots():
     assert list(eb_clamped_count(EI=1.0, rhoA=1.0, length=1.0, omega=omega)) == [0, 1, 2]
 
 
+def test_clamped_count_of_a_short_member_is_zero_and_certain():
+    """Far below the first clamped-clamped root the count is zero, certainly. The sign's
+    expression ``2 e^-l - cos(l) (1 + e^-2l)`` cancels there: a member of 1e-4 of its
+    chain below a few rad/s gave ``J0 = -1``, flagged uncertain, so its chain's counts
+    were uncertain at every low frequency and the chain was refused."""
+    import mpmath as mp
+
+    omega = np.geomspace(1e-6, 1e2, 50)
+    J0, ok = eb_clamped_count(EI=1.0, rhoA=1.0, length=1e-4, omega=omega, certain=True)
+    assert np.all(J0 == 0) and np.all(ok)
+    # either side of the first root (mpmath, 30 digits): 0 then 1, both certain
+    with mp.workdps(30):
+        lam1 = float(mp.findroot(lambda x: mp.cos(x) * mp.cosh(x) - 1, 4.73))
+    omega = lam1**2 * np.array([1 - 1e-9, 1 + 1e-9])
+    J0, ok = eb_clamped_count(EI=1.0, rhoA=1.0, length=1.0, omega=omega, certain=True)
+    assert J0.tolist() == [0, 1] and ok.all()
+
+
 @pytest.mark.parametrize("s2", [-4.0, -40.0, (0.5 + 3j) ** 2])
 def test_timoshenko_transfer_matches_expm(s2):
     kGA, rhoI = 50.0, 0.01

@@ -286,6 +286,10 @@ def eb_log_det_tuf(*, EI, mass_term, length):
     return ph, la
 
 
+#: first root of ``cos(lambda) cosh(lambda) = 1`` (the first clamped-clamped frequency)
+LAMBDA_1 = 4.730040744862704
+
+
 def eb_clamped_count(*, EI, rhoA, length, omega, certain: bool = False):
     """Number of clamped-clamped natural frequencies strictly below ``omega``.
 
@@ -295,6 +299,12 @@ def eb_clamped_count(*, EI, rhoA, length, omega, certain: bool = False):
     (the formula is continuous where ``j`` jumps). With ``certain`` also return whether
     that sign is certain under the rounding of ``lambda`` (see
     :func:`eb_stiffness_normalized`).
+
+    Below the first clamped-clamped root ``lambda_1 = 4.730040744862704`` the count is
+    zero, certainly (with a relative margin of ``1e-12`` for the rounding of ``lambda``):
+    there the sign's expression cancels (``1 - cos cosh ~ -lambda^4 / 6``), and a member of
+    1e-4 of the chain below a few rad/s got ``J0 = -1``, flagged uncertain -- a count
+    uncertain at every low frequency, so its chain was refused.
     """
     from flexdyn.tmm.bounds import SAFETY, U
 
@@ -307,14 +317,16 @@ def eb_clamped_count(*, EI, rhoA, length, omega, certain: bool = False):
     sgn = np.sign(val)
     parity = np.where(j % 2 == 0, 1.0, -1.0)
     J0 = (j - (1.0 - parity * sgn) / 2.0).astype(np.int64)
+    below = lam < LAMBDA_1 * (1.0 - 1e-12)
+    J0 = np.where(below, 0, J0).astype(np.int64)
     if not certain:
         return J0
     eps = SAFETY * 8.0 * U
-    ok = np.abs(val) > eps * (4.0 * E + 2.0 * (1.0 + E * E))
+    ok = below | (np.abs(val) > eps * (4.0 * E + 2.0 * (1.0 + E * E)))
     return J0, ok
 
 
 def eb_clamped_frequency_bound(*, EI, rhoA, length):
     """First clamped-clamped natural frequency ``(4.730040744862704 / L)^2 sqrt(EI/rhoA)``."""
-    return (4.730040744862704 / np.asarray(length, dtype=float)) ** 2 * np.sqrt(
+    return (LAMBDA_1 / np.asarray(length, dtype=float)) ** 2 * np.sqrt(
         np.asarray(EI) / np.asarray(rhoA))

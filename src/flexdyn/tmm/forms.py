@@ -69,7 +69,10 @@ class Group(Op):
         (:class:`flexdyn.tmm.groups.GroupTransfers`)."""
         bound = state.bounded
         first = self.members[0]
-        if not first.rigid and state.try_full():
+        # the first group from a pinned or sliding end enters by its transfer matrix too
+        # (see SweepState.member_transfer_start)
+        start = not first.rigid and state.at_boundary_start()
+        if start or (not first.rigid and state.try_full()):
             from flexdyn.tmm.uniform import daa_from_uf
 
             if transfer is None:
@@ -78,7 +81,11 @@ class Group(Op):
             else:
                 T, ET = transfer
             Daa, EDaa = daa_from_uf(T, ET)
-            state.member_transfer(T, Daa, ET=ET, EDaa=EDaa)
+            if start:
+                J0 = np.zeros(lap.n, dtype=np.int64) if state.count is not None else None
+                state.member_transfer_start(T, Daa, ET=ET, EDaa=EDaa, J0=J0)
+            else:
+                state.member_transfer(T, Daa, ET=ET, EDaa=EDaa)
             return
         if transfer is not None:
             from flexdyn.tmm.uniform import stiffness_from_uf

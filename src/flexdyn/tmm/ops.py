@@ -618,6 +618,15 @@ class Uniform(Op):
             T, ET = out if bound else (out, None)
             state.add_count(J0, ok)
             state.member_transfer(T, Daa, ET=ET, EDaa=EDaa, pole_det=pole)
+        elif state.at_boundary_start() and self.phase(lap) <= 1.5:
+            # from a pinned or sliding end likewise (the end's free motion against the
+            # member's inertia): by the transfer matrix, see member_transfer_start
+            d = state.d
+            Daa, EDaa = D[:, :d, :d], (E[:, :d, :d] if bound else None)
+            out = self.elastic_transfer(lap, bound=bound)
+            T, ET = out if bound else (out, None)
+            state.member_transfer_start(T, Daa, ET=ET, EDaa=EDaa, J0=J0, J0_ok=ok,
+                                        pole_det=pole)
         else:
             state.member(D, J0, pole_det=pole, E=E, J0_ok=ok)
 

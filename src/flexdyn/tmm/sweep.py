@@ -16,7 +16,8 @@ state through a few primitives, so the sweep never branches on element type:
 ``member(D, J0)``       a two-node member with dynamic stiffness ``D`` (``2d x 2d``); the
                         old coordinates are eliminated;
 ``member_partial``      a member some of whose DOFs are carried rigidly;
-``member_transfer(T)``  a short member by its transfer matrix, in Riccati form.
+``member_transfer(T)``  a short member by its transfer matrix, in Riccati form;
+``member_transfer_start`` the first one from a pinned or sliding end likewise.
 
 Every elimination of a pivot block ``P`` adds the number of its negative
 eigenvalues to the Wittrick-Williams count and ``log|det P|`` to the log-determinant
@@ -656,6 +657,69 @@ class SweepState:
                 and self.G.shape == (d, d) and np.array_equal(self.G, np.eye(d))
                 and not np.any(self.K) and self.logdet is not None
                 and not np.any(self.logdet))
+
+    def at_boundary_start(self) -> bool:
+        """Nothing swept yet from a partly constrained end (pinned, sliding, ...): the
+        state is the end's free displacements (``u = G q``, ``0 < nq < d``) with zero
+        stiffness and no loads or eliminations kept."""
+        d = self.d
+        return (self.nk == 0 and self.ops is None and self.r is None
+                and 0 < self.G.shape[1] < d and not np.any(self.K)
+                and self.logdet is not None and not np.any(self.logdet))
+
+    def member_transfer_start(self, T, Daa, *, ET=None, EDaa=None, J0=None, J0_ok=None,
+                              pole_det=None):
+        """The first member (or group) from a partly constrained end, by its transfer
+        matrix ``T`` (``[u; f]``, (n, 2d, 2d)) and its ``D_aa = T_uf^-1 T_uu``.
+
+        At the end ``u_a = G q`` and the reactions ``f_a = N r`` (``N`` spanning the
+        constrained directions, ``G^T f_a = 0``), so ``z_a = B [q; r]`` with
+        ``B = diag(G, N)`` and ``z_b = T z_a``: ``K_new = (T_f B)(T_u B)^-1`` over the
+        member's far end. The stiffness form condenses ``q`` from ``D_bb - D_bq D_qq^-1
+        D_qb``, whose entries (``EI/h^3``, ``kGA/h`` of a short stiff member) dwarf the
+        result (the motion the end allows, against inertia): a Timoshenko member of 1e-4 of
+        the chain at a sliding end lost every digit, and its chain's counts were uncertain
+        at every frequency. It eliminates the same pivot, ``D_qq = G^T D_aa G``: its
+        inertia enters the count, ``log|det|`` the determinant.
+        """
+        d = self.d
+        G = self.G
+        N = _null_space(G.T)
+        B = np.zeros((2 * d, d))
+        B[:d, :G.shape[1]] = G
+        B[d:, G.shape[1]:] = N
+        self.add_count(J0, J0_ok)
+        TB = T @ B
+        Mm, Nn = TB[:, :d, :], TB[:, d:, :]
+        P = cmul(G.T, Daa, G)
+        n = T.shape[0]
+        if self.err is None:
+            self._pivot(P)
+            Kn = np.linalg.solve(np.swapaxes(Mm, -1, -2), np.swapaxes(Nn, -1, -2))
+            Kn = np.swapaxes(Kn, -1, -2)
+            self.K = 0.5 * (Kn + np.swapaxes(Kn, -1, -2))
+        else:
+            aG, aB = np.abs(G), np.abs(B)
+            self._account(P, aG.T @ EDaa @ aG + gamma(2 * d) * (aG.T @ np.abs(Daa) @ aG))
+            Mi = np.linalg.inv(Mm)
+            Kn = Nn @ Mi
+            aKn, aMi = np.abs(Kn), np.abs(Mi)
+            aT = np.abs(T)
+            # first order, as in member_transfer: dK = (dN - K dM) M^-1 with dN, dM the
+            # errors of T_f B and T_u B (the bound of T and the rounding of the products)
+            EB = ET @ aB + gamma(2 * d) * (aT @ aB)
+            fresh = (EB[:, d:, :] + aKn @ EB[:, :d, :] +
+                     gamma(2 * d + 2) * (np.abs(Nn) + aKn @ np.abs(Mm))) @ aMi + \
+                gamma(2 * d + 2) * aKn
+            Kn = 0.5 * (Kn + np.swapaxes(Kn, -1, -2))
+            self.err = _Errors(n, d)
+            self.err.add(_symmax(fresh))
+            self.K = Kn
+        self.G = np.eye(d)
+        if self.poles:
+            self._add_pole(None, pole_det if pole_det is not None else
+                           (-1.0) ** d / (det2(T[:, :d, d:]) if d == 2 else
+                                          np.linalg.det(T[:, :d, d:])), d)
 
     def try_full(self) -> bool:
         """Express the state in the station's displacements (``G = I``) if it can be:
