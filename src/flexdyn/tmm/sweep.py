@@ -693,15 +693,20 @@ class SweepState:
         Mm, Nn = TB[:, :d, :], TB[:, d:, :]
         P = cmul(G.T, Daa, G)
         n = T.shape[0]
+        # (T_u B is singular only at a natural frequency of the member held at its far
+        # end, above a phase of 1.5; an exactly singular one gives NaN, an honest failure)
         if self.err is None:
             self._pivot(P)
-            Kn = np.linalg.solve(np.swapaxes(Mm, -1, -2), np.swapaxes(Nn, -1, -2))
-            Kn = np.swapaxes(Kn, -1, -2)
+            try:
+                Kn = np.swapaxes(np.linalg.solve(np.swapaxes(Mm, -1, -2),
+                                                 np.swapaxes(Nn, -1, -2)), -1, -2)
+            except np.linalg.LinAlgError:
+                Kn = Nn @ _safe_inv(Mm)
             self.K = 0.5 * (Kn + np.swapaxes(Kn, -1, -2))
         else:
             aG, aB = np.abs(G), np.abs(B)
             self._account(P, aG.T @ EDaa @ aG + gamma(2 * d) * (aG.T @ np.abs(Daa) @ aG))
-            Mi = np.linalg.inv(Mm)
+            Mi = _safe_inv(Mm)
             Kn = Nn @ Mi
             aKn, aMi = np.abs(Kn), np.abs(Mi)
             aT = np.abs(T)
