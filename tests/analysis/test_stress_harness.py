@@ -293,6 +293,24 @@ def test_a_short_stiff_member_at_a_sliding_or_pinned_end_keeps_its_digits(left, 
     assert res.max_relative_uncertainty < 1e-8
 
 
+def test_a_search_that_finds_no_certain_count_near_zero_says_so():
+    """A harness chain (seed 211, 20 elements, a parallel element of 2e-4 of the chain)
+    whose counts near zero are uncertain below every point where they are certain: the
+    search for a low bound went down from certain counts and up from uncertain ones for
+    its 40 counts, then blamed an inconsistency with the kinematics (``inconsistent-count``,
+    "check for extremely soft springs"). It is uncertainty: refused as such, or solved
+    (containment) once the parallel element is handled better."""
+    import random
+
+    chain, ref = build(random.Random(211), 20)
+    before = len(REFUSED)
+    res = check(chain, ref, 4)
+    if res is None:
+        assert len(REFUSED) == before + 1
+        assert REFUSED[-1].startswith("uncertain-count: the count near zero frequency "
+                                      "cannot be certified: no count below"), REFUSED[-1]
+
+
 @pytest.mark.parametrize("seed, n, rigid", [(1_375_978_267, 13, 0), (3_103_512_931, 22, 1)])
 def test_a_chain_whose_count_is_nowhere_certain_is_refused_after_a_few_counts(seed, n, rigid):
     """Two chains of the slow harness (shards 0 and 2) whose counts are certain at no

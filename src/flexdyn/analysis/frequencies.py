@@ -206,12 +206,14 @@ def _low_bound(prog, r, certified):
     """A frequency above zero and below the first nonzero one whose count is certain."""
     scale = prog.frequency_scale()
     lo = 1e-6 * scale
+    above = None             # the lowest point whose count is certain and above r
     for _ in range(40):
         j, ok = certified(np.array([lo]))
         j, ok = int(j[0]), bool(ok[0])
         if ok and j == r:
             return lo
         if ok and j > r:     # genuine modes below lo: go lower
+            above = (lo, j) if above is None or lo < above[0] else above
             lo *= 1e-2
         elif ok:             # certain and below the kinematic count: inconsistent
             break
@@ -227,6 +229,16 @@ def _low_bound(prog, r, certified):
                        "parameter ratios")
         else:                # near zero the rigid modes make pivots singular: go higher
             lo *= 4.0
+    else:
+        if above is not None:
+            # the search went down from certain counts and up from uncertain ones without
+            # meeting a certain count of the rigid modes: uncertainty, not inconsistency
+            raise NumericalError(
+                f"the count near zero frequency cannot be certified: no count below "
+                f"{above[0]:.3g} rad/s (where it is certainly {above[1] - r} above the {r} "
+                f"rigid-body mode(s)) is certain", status="uncertain-count",
+                advice="check for extremely soft springs, tiny inertias, extreme "
+                       "parameter ratios or very short parallel elements")
     raise NumericalError(
         f"the count near zero frequency does not match the {r} rigid-body mode(s) found "
         "from the kinematics", status="inconsistent-count",
