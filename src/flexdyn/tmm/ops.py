@@ -605,28 +605,24 @@ class Uniform(Op):
         if self.rigid:
             P = self.rigid_point(lap)
             state.member_partial(D, self.elastic, J0, P, E=E, J0_ok=ok, pole_det=pole)
-        elif state.at_free_start() and self.phase(lap) <= 1.5:
+        elif self.phase(lap) <= 1.5 and (state.at_free_start() or state.at_boundary_start()):
             # from a free end the condensed stiffness D_bb - D_ba D_aa^-1 D_ab cancels
             # (an axial EA / L against the member's inertia); the Riccati step from K = 0,
-            # T_fu T_uu^-1 of the exact transfer matrix, has no cancellation. The pivot
-            # (D_aa) and J0 are the stiffness form's. Below a phase of 1.5 T_uu is far from
-            # singular (the free end's first pole is at a phase of 1.875) and T has no
-            # growth to lose digits to.
+            # T_fu T_uu^-1 of the exact transfer matrix, has no cancellation -- and likewise
+            # from a pinned or sliding end (the motion it allows, see member_transfer_start).
+            # The pivot (D_aa) and J0 are the stiffness form's. Below a phase of 1.5 T_uu is
+            # far from singular (the free end's first pole is at a phase of 1.875) and T has
+            # no growth to lose digits to.
             d = state.d
             Daa, EDaa = D[:, :d, :d], (E[:, :d, :d] if bound else None)
             out = self.elastic_transfer(lap, bound=bound)
             T, ET = out if bound else (out, None)
-            state.add_count(J0, ok)
-            state.member_transfer(T, Daa, ET=ET, EDaa=EDaa, pole_det=pole)
-        elif state.at_boundary_start() and self.phase(lap) <= 1.5:
-            # from a pinned or sliding end likewise (the end's free motion against the
-            # member's inertia): by the transfer matrix, see member_transfer_start
-            d = state.d
-            Daa, EDaa = D[:, :d, :d], (E[:, :d, :d] if bound else None)
-            out = self.elastic_transfer(lap, bound=bound)
-            T, ET = out if bound else (out, None)
-            state.member_transfer_start(T, Daa, ET=ET, EDaa=EDaa, J0=J0, J0_ok=ok,
-                                        pole_det=pole)
+            if state.at_free_start():
+                state.add_count(J0, ok)
+                state.member_transfer(T, Daa, ET=ET, EDaa=EDaa, pole_det=pole)
+            else:
+                state.member_transfer_start(T, Daa, ET=ET, EDaa=EDaa, J0=J0, J0_ok=ok,
+                                            pole_det=pole)
         else:
             state.member(D, J0, pole_det=pole, E=E, J0_ok=ok)
 
