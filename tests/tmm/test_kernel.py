@@ -108,8 +108,40 @@ def test_kernel_results_do_not_depend_on_the_number_of_threads(monkeypatch):
     assert plan is not None
     d, encl, encr, m, nr, rowsl, rowsr, AL, AR = plan
     for bound in (False, True):
-        runs = [K.run(omega, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound, t)
-                for t in (1, 2, 5)]
+        runs = [K.run(omega, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound, t,
+                      *kernel._scratch(t)) for t in (1, 2, 5)]
+        for r in runs[1:]:
+            for a, b in zip(runs[0], r):
+                np.testing.assert_array_equal(a, b)
+    kernel_plan.cache_clear()
+
+
+@pytest.mark.slow
+def test_kernel_results_do_not_depend_on_what_its_scratch_held(monkeypatch):
+    """The error-history scratch is allocated once and reused by every call: a sweep must
+    write every entry it reads. Scratch filled with NaN (dimensions -1) and with huge
+    values must give
+    results bit-identical to fresh zeros (a bound that read a stale step or mark would
+    turn NaN or change)."""
+    from flexdyn.tmm import _kernel_impl as K
+
+    monkeypatch.setenv("FLEXDYN_KERNEL", "numba")
+    kernel_plan.cache_clear()
+    prog = _random_chain(300, 11).program
+    omega = np.linspace(1.0, 4000.0, 23)
+    plan = kernel_plan(prog, float(omega.max() ** 2), 0)
+    assert plan is not None
+    d, encl, encr, m, nr, rowsl, rowsr, AL, AR = plan
+
+    def scratch(fill):
+        Ah, Bh, Eh, dims = kernel._scratch(2)
+        x = [0.0, np.nan, 1e300][fill]
+        return (np.full_like(Ah, x), np.full_like(Bh, x), np.full_like(Eh, x),
+                np.full_like(dims, [0, -1, 10**15][fill]))
+
+    for bound in (False, True):
+        runs = [K.run(omega, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound, 2,
+                      *scratch(fill)) for fill in (0, 1, 2)]
         for r in runs[1:]:
             for a, b in zip(runs[0], r):
                 np.testing.assert_array_equal(a, b)

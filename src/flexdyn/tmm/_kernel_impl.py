@@ -634,13 +634,16 @@ def _release_aug(K, G, dof, Z, ez, d, bound, Ah, Bh, Eh, dims, ns, fwd, since):
 
 # ------------------------------------------------------------------------- driver
 @njit(cache=True, parallel=True)
-def run(omega, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound, nthreads):
+def run(omega, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound, nthreads, Ah, Bh, Eh,
+        dims):
     """Counts at every ``omega``: the left sweep to node ``m``, the right (mirrored) one to
     node ``nr``, the meeting pivot ``AL^T K_L AL + AR^T K_R AR``.
 
     The frequencies are independent: they are split into one contiguous chunk per thread
-    (each with its own error-history scratch), so the results do not depend on the
-    number of threads or their scheduling."""
+    (each with its own error-history scratch ``Ah[c], Bh[c], Eh[c], dims[c]``, index 0 the
+    left sweep's, 1 the right's; allocated once by the caller and reused -- a sweep
+    writes every entry it reads), so the results do not depend on the number of threads
+    or their scheduling."""
     n = omega.shape[0]
     counts = np.zeros(n, dtype=np.int64)
     certain = np.ones(n, dtype=np.bool_)
@@ -652,24 +655,19 @@ def run(omega, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound, nthreads):
         lo = (c * n) // nchunk
         hi = ((c + 1) * n) // nchunk
         _run_chunk(omega, lo, hi, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound,
-                   counts, certain, ratio, fsign, flog)
+                   counts, certain, ratio, fsign, flog, Ah[c, 0], Bh[c, 0], Eh[c, 0],
+                   dims[c, 0], Ah[c, 1], Bh[c, 1], Eh[c, 1], dims[c, 1])
     return counts, certain, ratio, fsign, flog
 
 
 @njit(cache=True)
 def _run_chunk(omega, lo, hi, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound, counts,
-               certain, ratio, fsign, flog):
-    """:func:`run` for ``omega[lo:hi]``, results written in place."""
+               certain, ratio, fsign, flog, AhL, BhL, EhL, dimsL, AhR, BhR, EhR, dimsR):
+    """:func:`run` for ``omega[lo:hi]``, results written in place. The scratch: steps'
+    factors ``Ah, Bh`` (``MAXSTEPS x NQ x NQ``), their local errors then the marks' bounds
+    ``Eh`` (``2 MAXSTEPS x NQ x NQ``), dimensions and marks ``dims`` (``MAXSTEPS x 4``)."""
     codesl, ioffl, foffl, ipl, fpl = encl
     codesr, ioffr, foffr, ipr, fpr = encr
-    AhL = np.zeros((MAXSTEPS, NQ, NQ))
-    BhL = np.zeros((MAXSTEPS, NQ, NQ))
-    EhL = np.zeros((2 * MAXSTEPS, NQ, NQ))         # local errors, then the marks' bounds
-    dimsL = np.zeros((MAXSTEPS, 4), dtype=np.int64)
-    AhR = np.zeros((MAXSTEPS, NQ, NQ))
-    BhR = np.zeros((MAXSTEPS, NQ, NQ))
-    EhR = np.zeros((2 * MAXSTEPS, NQ, NQ))
-    dimsR = np.zeros((MAXSTEPS, 4), dtype=np.int64)
     for i in range(lo, hi):
         w = omega[i]
         KL, GL, cL, okL, rL, lL, sL, pL, psL, nsL, fwL = sweep(codesl, ioffl, foffl, ipl, fpl,

@@ -158,6 +158,9 @@ def encode(prog):
             field_params(op, False)
         else:
             raise Unsupported(type(op).__name__)
+    if 3 * len(codes) + 2 > MAXSTEPS:
+        # a step pushes at most three records (a congruence, a release, a Schur step)
+        raise Unsupported("more operations than the error history holds")
     return (np.array(codes, dtype=np.int64), np.array(ioff, dtype=np.int64),
             np.array(foff, dtype=np.int64), np.array(ip, dtype=np.int64),
             np.array(fp, dtype=float))
@@ -181,8 +184,21 @@ def count_batch(plan, omega, *, bound):
     omega = np.ascontiguousarray(omega, dtype=float)
     import numba
 
-    return K.run(omega, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bool(bound),
-                 numba.get_num_threads())
+    nt = numba.get_num_threads()
+    return K.run(omega, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bool(bound), nt,
+                 *_scratch(nt))
+
+
+@lru_cache(maxsize=4)
+def _scratch(nthreads):
+    """Error-history scratch for ``nthreads`` chunks (two sweeps each), allocated once per
+    process: about 16 MB a thread, which zeroing per call cost 12 ms (a 1000-member
+    chain's natural frequencies make some 260 calls). Every sweep writes the entries it
+    reads (its start, each step, each mark), so the reuse cannot carry one call's
+    history into another -- as the frequencies of one call always shared it."""
+    return (np.zeros((nthreads, 2, MAXSTEPS, NQ, NQ)), np.zeros((nthreads, 2, MAXSTEPS, NQ, NQ)),
+            np.zeros((nthreads, 2, 2 * MAXSTEPS, NQ, NQ)),
+            np.zeros((nthreads, 2, MAXSTEPS, 4), dtype=np.int64))
 
 
 __all__ += ["Unsupported"]
