@@ -130,14 +130,7 @@ class BendingField(_Damping):
 
     def phase(self, lap, L):
         if not self.damped:         # (the form's decisions ask this often: scalars)
-            s2 = _s2max(lap)
-            m, EIm = abs(self.rhoA) * s2, abs(self.EI)
-            lam = L * (m / EIm) ** 0.25
-            if self.timoshenko:
-                if math.isfinite(self.kGA):
-                    lam = max(lam, L * math.sqrt(m / abs(self.kGA)))
-                lam = max(lam, L * math.sqrt(abs(self.rhoI) * s2 / EIm))
-            return lam
+            return self.phase_of(self.constants(), L, _s2max(lap))
         EI, kGA, mass, rot = self.terms(lap)
         m = _amax(mass)
         EIm = float(np.min(np.abs(EI))) if np.ndim(EI) else abs(EI)
@@ -175,34 +168,50 @@ class BendingField(_Damping):
                 break
         return lo
 
+    def constants(self):
+        """``(EI, rhoA, kGA, rhoI)``: what the form's decisions use (:meth:`phase_of`,
+        :meth:`run_ok`), as numbers."""
+        return (self.EI, self.rhoA, self.kGA, self.rhoI)
+
     @staticmethod
-    def worst(a, b):
-        """The field whose constants :meth:`group_bound` uses for a run of ``a`` and ``b``
-        (smallest stiffnesses, largest inertias): ``group_bound(fields, lengths)`` equals
-        ``group_bound([worst of fields], [sum of lengths])``."""
-        if a.EI <= b.EI and a.rhoA >= b.rhoA and a.kGA <= b.kGA and a.rhoI >= b.rhoI:
-            return a            # (the common case along a run: no new object)
-        return replace(a, EI=min(a.EI, b.EI), rhoA=max(a.rhoA, b.rhoA),
-                       kGA=min(a.kGA, b.kGA), rhoI=max(a.rhoI, b.rhoI))
+    def phase_of(c, L, s2):
+        """Phase of an undamped piece of length ``L`` with :meth:`constants` ``c`` at
+        ``|s|^2 = s2``: ``L (rhoA s2 / EI)^(1/4)``, for Timoshenko the larger of that and
+        the shear and rotary phases."""
+        EI, rhoA, kGA, rhoI = c
+        m, EIm = abs(rhoA) * s2, abs(EI)
+        lam = L * (m / EIm) ** 0.25
+        if math.isfinite(kGA) or rhoI > 0:
+            if math.isfinite(kGA):
+                lam = max(lam, L * math.sqrt(m / abs(kGA)))
+            lam = max(lam, L * math.sqrt(abs(rhoI) * s2 / EIm))
+        return lam
+
+    @staticmethod
+    def worst_of(a, b):
+        """The constants :meth:`run_ok` uses for a run of fields with constants ``a`` and
+        ``b`` (smallest stiffnesses, largest inertias): ``group_bound(fields, lengths)``
+        equals ``run_ok(worst of their constants, sum of lengths)``."""
+        return (min(a[0], b[0]), max(a[1], b[1]), min(a[2], b[2]), max(a[3], b[3]))
 
     @staticmethod
     def group_bound(fields, lengths, s2abs):
         """True if consecutive fields of ``lengths`` form a run with no clamped-clamped
-        frequency below ``sqrt(s2abs)`` and total phase at most one.
+        frequency below ``sqrt(s2abs)`` and total phase at most one (:meth:`run_ok`)."""
+        c = fields[0].constants()
+        for f in fields[1:]:
+            c = BendingField.worst_of(c, f.constants())
+        return BendingField.run_ok(c, float(sum(lengths)), s2abs)
+
+    @staticmethod
+    def run_ok(c, length, s2abs):
+        """:meth:`group_bound` on the run's worst constants ``c`` and total ``length``.
 
         Rayleigh: the run's lowest clamped-clamped eigenvalue is above that of a uniform
         member with the smallest stiffnesses and the largest inertias of the run, bounded
         below as in :mod:`flexdyn.tmm.uniform`.
         """
-        if len(fields) == 1:
-            f = fields[0]
-            length, EI, rhoA, kGA, rhoI = float(lengths[0]), f.EI, f.rhoA, f.kGA, f.rhoI
-        else:
-            length = float(sum(lengths))
-            EI = min(f.EI for f in fields)
-            rhoA = max(f.rhoA for f in fields)
-            kGA = min(f.kGA for f in fields)
-            rhoI = max(f.rhoI for f in fields)
+        EI, rhoA, kGA, rhoI = c
         m = rhoA * s2abs
         if length * (m / EI) ** 0.25 > 1.0:
             return False
@@ -261,7 +270,7 @@ class RodField(_Damping):
 
     def phase(self, lap, L):
         if not self.damped:
-            return L * math.sqrt(abs(self.rho) * _s2max(lap) / abs(self.EA))
+            return self.phase_of(self.constants(), L, _s2max(lap))
         EA, mass = self.terms(lap)
         EAm = float(np.min(np.abs(EA))) if np.ndim(EA) else abs(EA)
         return L * math.sqrt(_amax(mass) / EAm)
@@ -270,19 +279,32 @@ class RodField(_Damping):
         m = _amax(self.rho * lap.s2)
         return math.inf if m == 0 else 3.0 * math.sqrt(self.EA / m)
 
+    def constants(self):
+        """``(EA, rho)`` (see :meth:`BendingField.constants`)."""
+        return (self.EA, self.rho)
+
     @staticmethod
-    def worst(a, b):
-        """See :meth:`BendingField.worst`."""
-        if a.EA <= b.EA and a.rho >= b.rho:
-            return a
-        return replace(a, EA=min(a.EA, b.EA), rho=max(a.rho, b.rho))
+    def phase_of(c, L, s2):
+        """``L sqrt(rho s2 / EA)`` (see :meth:`BendingField.phase_of`)."""
+        return L * math.sqrt(abs(c[1]) * s2 / abs(c[0]))
+
+    @staticmethod
+    def worst_of(a, b):
+        """See :meth:`BendingField.worst_of`."""
+        return (min(a[0], b[0]), max(a[1], b[1]))
 
     @staticmethod
     def group_bound(fields, lengths, s2abs):
         """Phase at most one (then also below the first clamped-clamped root ``pi``)."""
-        length = float(sum(lengths))
-        EA = min(f.EA for f in fields)
-        rho = max(f.rho for f in fields)
+        c = fields[0].constants()
+        for f in fields[1:]:
+            c = RodField.worst_of(c, f.constants())
+        return RodField.run_ok(c, float(sum(lengths)), s2abs)
+
+    @staticmethod
+    def run_ok(c, length, s2abs):
+        """:meth:`group_bound` on the worst constants ``c`` and total ``length``."""
+        EA, rho = c
         return length * math.sqrt(rho * s2abs / EA) <= 1.0
 
     def scale(self, L):

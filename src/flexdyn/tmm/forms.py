@@ -116,10 +116,36 @@ def _structure(m):
     return tuple((p.dofs, p.sign, type(p.field)) for p in m.fields), m.rigid
 
 
+class _Info:
+    """What the form's decisions read of a member, as numbers: its structure, its fields'
+    types and :meth:`~flexdyn.tmm.fields.BendingField.constants`, and whether it is
+    damped (then its phase is asked of the member)."""
+
+    __slots__ = ("structure", "types", "consts", "damped")
+
+    def __init__(self, op):
+        self.structure = _structure(op)
+        self.types = tuple(type(p.field) for p in op.fields)
+        self.consts = tuple(p.field.constants() for p in op.fields)
+        self.damped = op.damped
+
+    def phase(self, op, lap, s2):
+        """``op.phase(lap)`` (``op`` this member or one of its pieces; ``s2`` the batch's
+        ``max |s|^2``)."""
+        if self.damped:
+            return op.phase(lap)
+        return max(t.phase_of(c, op.length, s2) for t, c in zip(self.types, self.consts))
+
+
+@lru_cache(maxsize=64)
+def _infos(prog):
+    return tuple(_Info(op) if isinstance(op, Uniform) else None for op in prog.ops)
+
+
 class _Run:
     """A run of members being grouped, with its fields' worst constants and its length
     kept up to date, so that adding a member is checked in constant time (the same test
-    as :func:`_groupable`)."""
+    as the fields' ``group_bound`` on the whole run)."""
 
     def __init__(self):
         self.members, self.worst, self.length = [], None, 0.0
@@ -130,46 +156,33 @@ class _Run:
     def __bool__(self):
         return bool(self.members)
 
-    def _with(self, m):
-        fields = [p.field for p in m.fields]
+    def _with(self, info, length):
         if not self.members:
-            return fields, m.length
-        return ([type(w).worst(w, f) for w, f in zip(self.worst, fields)],
-                self.length + m.length)
+            return info.consts, length
+        return (tuple(t.worst_of(w, c) for t, w, c in zip(info.types, self.worst, info.consts)),
+                self.length + length)
 
-    def accepts(self, m, s2max):
-        if self.members and self._structure != _structure(m):
+    def accepts(self, m, info, s2max):
+        if self.members and self._structure != info.structure:
             return False
-        worst, length = self._next = (m, *self._with(m))[1:]
+        worst, length = self._next = self._with(info, m.length)
         self._for = m
-        return all(type(w).group_bound([w], [length], s2max) for w in worst)
+        return all(t.run_ok(w, length, s2max) for t, w in zip(info.types, worst))
 
-    def append(self, m):
+    def append(self, m, info):
         self.worst, self.length = self._next if getattr(self, "_for", None) is m else \
-            self._with(m)
+            self._with(info, m.length)
         if not self.members:
-            self._structure = _structure(m)
+            self._structure = info.structure
         self.members.append(m)
-
-
-def _groupable(run, s2max):
-    """Whether a run of members may be grouped at ``|s|^2 <= s2max``."""
-    if _structure(run[0]) != _structure(run[-1]):
-        return False
-    lengths = [m.length for m in run]
-    for j in range(len(run[0].fields)):
-        fields = [m.fields[j].field for m in run]
-        if not type(fields[0]).group_bound(fields, lengths, s2max):
-            return False
-    return True
 
 
 def _lap_for(s2max):
     return Laplace.from_omega(np.array([math.sqrt(s2max)]))
 
 
-def _is_short(op, lap):
-    return isinstance(op, Uniform) and op.splittable is not False and op.phase(lap) <= 1.0
+def _is_short(op, info, lap, s2):
+    return info is not None and op.splittable is not False and info.phase(op, lap, s2) <= 1.0
 
 
 @lru_cache(maxsize=512)
@@ -191,6 +204,8 @@ def form_plan(prog, s2max, level, keep=()):
     pieces)`` (a member cut into equal pieces); an atom ``(i, p)`` is operation ``i``, or
     for ``p > 1`` one of its ``p`` equal (Timoshenko) pieces."""
     lap = _lap_for(s2max) if s2max > 0 else None
+    s2 = abs(complex(lap.s2[0])) if lap is not None else 0.0     # (as the fields' phase)
+    infos = _infos(prog)
     keep = set(keep)
     entries, nmap = [], np.full(prog.n_ops + 1, -1, dtype=int)
     nmap[0] = 0
@@ -209,26 +224,26 @@ def form_plan(prog, s2max, level, keep=()):
         if i in keep:
             flush()
             first[0] = True
-        parts, p = [op], 1
-        if lap is not None and isinstance(op, Uniform) and op.splittable and \
-                _has_timoshenko(op) and op.phase(lap) > 1.0:
+        parts, p, info = [op], 1, infos[i]
+        if lap is not None and info is not None and op.splittable and \
+                _has_timoshenko(op) and info.phase(op, lap, s2) > 1.0:
             # Timoshenko members are cut into short pieces (no local doubling: the sweep's
             # Riccati steps keep the rounding of many pieces small, and J0 = 0 per piece)
             p = _short_pieces(op, lap)
             parts = [op.with_length(op.length / p)] * p
-        short = lap is not None and _is_short(parts[0], lap)     # the pieces are equal
+        short = lap is not None and _is_short(parts[0], info, lap, s2)  # the pieces are equal
         for part in parts:
             if short:
                 lim = 4.0 * s2max if level >= 3 and first[0] else s2max
-                if run and run.accepts(part, lim):
-                    run.append(part)
+                if run and run.accepts(part, info, lim):
+                    run.append(part, info)
                     atoms.append((i, p))
                     continue
                 if run:
                     first[0] = False
                 flush()
-                if run.accepts(part, s2max):
-                    run.append(part)
+                if run.accepts(part, info, s2max):
+                    run.append(part, info)
                     atoms.append((i, p))
                     continue
             flush()
