@@ -98,18 +98,14 @@ def test_kernel_results_do_not_depend_on_the_number_of_threads(monkeypatch):
     certainty, margins and the characteristic function must be bit-identical with 1, 2
     and 5 threads (each frequency is computed alone; a shared scratch array between
     threads would make them differ)."""
-    from flexdyn.tmm import _kernel_impl as K
-
     monkeypatch.setenv("FLEXDYN_KERNEL", "numba")
     kernel_plan.cache_clear()
     prog = _random_chain(300, 11).program
     omega = np.linspace(1.0, 4000.0, 37)
     plan = kernel_plan(prog, float(omega.max() ** 2), 0)
     assert plan is not None
-    d, encl, encr, m, nr, rowsl, rowsr, AL, AR = plan
     for bound in (False, True):
-        runs = [K.run(omega, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound, t,
-                      *kernel._scratch(t)) for t in (1, 2, 5)]
+        runs = [kernel.count_batch(plan, omega, bound=bound, threads=t) for t in (1, 2, 5)]
         for r in runs[1:]:
             for a, b in zip(runs[0], r):
                 np.testing.assert_array_equal(a, b)
@@ -120,9 +116,8 @@ def test_kernel_results_do_not_depend_on_the_number_of_threads(monkeypatch):
 def test_kernel_results_do_not_depend_on_what_its_scratch_held(monkeypatch):
     """The error-history scratch is allocated once and reused by every call: a sweep must
     write every entry it reads. Scratch filled with NaN (dimensions -1) and with huge
-    values must give
-    results bit-identical to fresh zeros (a bound that read a stale step or mark would
-    turn NaN or change)."""
+    values must give results bit-identical to fresh zeros (a bound that read a stale
+    step or mark would turn NaN or change)."""
     from flexdyn.tmm import _kernel_impl as K
 
     monkeypatch.setenv("FLEXDYN_KERNEL", "numba")
@@ -140,8 +135,16 @@ def test_kernel_results_do_not_depend_on_what_its_scratch_held(monkeypatch):
                 np.full_like(dims, [0, -1, 10**15][fill]))
 
     for bound in (False, True):
-        runs = [K.run(omega, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound, 2,
-                      *scratch(fill)) for fill in (0, 1, 2)]
+        runs = []
+        for fill in (0, 1, 2):
+            n = omega.size
+            out = (np.zeros(n, dtype=np.int64), np.ones(n, dtype=bool), np.zeros(n),
+                   np.ones(n), np.zeros(n))
+            Ah, Bh, Eh, dims = scratch(fill)
+            K._run_chunk(omega, 0, n, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound,
+                         *out, Ah[0, 0], Bh[0, 0], Eh[0, 0], dims[0, 0], Ah[0, 1], Bh[0, 1],
+                         Eh[0, 1], dims[0, 1])
+            runs.append(out)
         for r in runs[1:]:
             for a, b in zip(runs[0], r):
                 np.testing.assert_array_equal(a, b)

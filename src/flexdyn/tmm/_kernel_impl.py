@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from flexdyn.tmm._kernel_members import (SAFETY, U, gamma, group_transfer, inertia, inv,
                                          member_matrices, slogdet)
@@ -633,39 +633,16 @@ def _release_aug(K, G, dof, Z, ez, d, bound, Ah, Bh, Eh, dims, ns, fwd, since):
 
 
 # ------------------------------------------------------------------------- driver
-@njit(cache=True, parallel=True)
-def run(omega, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound, nthreads, Ah, Bh, Eh,
-        dims):
-    """Counts at every ``omega``: the left sweep to node ``m``, the right (mirrored) one to
-    node ``nr``, the meeting pivot ``AL^T K_L AL + AR^T K_R AR``.
-
-    The frequencies are independent: they are split into one contiguous chunk per thread
-    (each with its own error-history scratch ``Ah[c], Bh[c], Eh[c], dims[c]``, index 0 the
-    left sweep's, 1 the right's; allocated once by the caller and reused -- a sweep
-    writes every entry it reads), so the results do not depend on the number of threads
-    or their scheduling."""
-    n = omega.shape[0]
-    counts = np.zeros(n, dtype=np.int64)
-    certain = np.ones(n, dtype=np.bool_)
-    ratio = np.zeros(n)
-    fsign = np.ones(n)
-    flog = np.zeros(n)
-    nchunk = max(min(n, nthreads), 1)
-    for c in prange(nchunk):
-        lo = (c * n) // nchunk
-        hi = ((c + 1) * n) // nchunk
-        _run_chunk(omega, lo, hi, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound,
-                   counts, certain, ratio, fsign, flog, Ah[c, 0], Bh[c, 0], Eh[c, 0],
-                   dims[c, 0], Ah[c, 1], Bh[c, 1], Eh[c, 1], dims[c, 1])
-    return counts, certain, ratio, fsign, flog
-
-
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _run_chunk(omega, lo, hi, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound, counts,
                certain, ratio, fsign, flog, AhL, BhL, EhL, dimsL, AhR, BhR, EhR, dimsR):
-    """:func:`run` for ``omega[lo:hi]``, results written in place. The scratch: steps'
-    factors ``Ah, Bh`` (``MAXSTEPS x NQ x NQ``), their local errors then the marks' bounds
-    ``Eh`` (``2 MAXSTEPS x NQ x NQ``), dimensions and marks ``dims`` (``MAXSTEPS x 4``)."""
+    """Counts at ``omega[lo:hi]``, results written in place: the left sweep to node ``m``,
+    the right (mirrored) one to node ``nr``, the meeting pivot ``AL^T K_L AL + AR^T K_R
+    AR``. Without the GIL: :func:`flexdyn.tmm.kernel.count_batch` runs one chunk of the
+    frequencies per thread, each with its own scratch. The scratch: steps' factors ``Ah,
+    Bh`` (``MAXSTEPS x NQ x NQ``), their local errors then the marks' bounds ``Eh`` (``2
+    MAXSTEPS x NQ x NQ``), dimensions and marks ``dims`` (``MAXSTEPS x 4``), for each
+    sweep (``L``, ``R``)."""
     codesl, ioffl, foffl, ipl, fpl = encl
     codesr, ioffr, foffr, ipr, fpr = encr
     for i in range(lo, hi):

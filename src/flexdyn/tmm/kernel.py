@@ -175,18 +175,51 @@ def _compiled():
     return K
 
 
-def count_batch(plan, omega, *, bound):
+def count_batch(plan, omega, *, bound, threads=None):
     """``(counts, certain, ratio, F sign, log|F|)`` at every ``omega`` (1-D array) for a
     plan ``(d, enc_left, enc_right, m, n - m, rows_left, rows_right, AL, AR)`` prepared by
-    :func:`flexdyn.tmm.program.kernel_plan`."""
+    :func:`flexdyn.tmm.program.kernel_plan`.
+
+    The frequencies are independent: they are split into one contiguous chunk per thread
+    (``threads``, default numba's ``NUMBA_NUM_THREADS``), each computed by the compiled
+    :func:`~flexdyn.tmm._kernel_impl._run_chunk` without the GIL into its own slice of the
+    results with its own scratch, so the results do not depend on the number of threads
+    or their scheduling. (Python threads rather than a numba ``parallel`` driver: the
+    parallel one doubled the kernel's first compilation, about 95 s more.)"""
     K = _compiled()
     (d, encl, encr, m, nr, rowsl, rowsr, AL, AR) = plan
     omega = np.ascontiguousarray(omega, dtype=float)
-    import numba
+    n = omega.shape[0]
+    if threads is None:
+        import numba
 
-    nt = numba.get_num_threads()
-    return K.run(omega, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bool(bound), nt,
-                 *_scratch(nt))
+        threads = numba.config.NUMBA_NUM_THREADS
+    nchunk = max(min(n, int(threads)), 1)
+    counts = np.zeros(n, dtype=np.int64)
+    certain = np.ones(n, dtype=np.bool_)
+    ratio = np.zeros(n)
+    fsign = np.ones(n)
+    flog = np.zeros(n)
+    Ah, Bh, Eh, dims = _scratch(nchunk)
+
+    def chunk(c):
+        K._run_chunk(omega, (c * n) // nchunk, ((c + 1) * n) // nchunk, d, encl, encr, m, nr,
+                     rowsl, rowsr, AL, AR, bool(bound), counts, certain, ratio, fsign, flog,
+                     Ah[c, 0], Bh[c, 0], Eh[c, 0], dims[c, 0], Ah[c, 1], Bh[c, 1], Eh[c, 1],
+                     dims[c, 1])
+
+    if nchunk == 1:
+        chunk(0)
+    else:
+        list(_pool(nchunk).map(chunk, range(nchunk)))     # (list: re-raises an error)
+    return counts, certain, ratio, fsign, flog
+
+
+@lru_cache(maxsize=4)
+def _pool(nthreads):
+    from concurrent.futures import ThreadPoolExecutor
+
+    return ThreadPoolExecutor(max_workers=nthreads, thread_name_prefix="flexdyn-kernel")
 
 
 @lru_cache(maxsize=4)
@@ -196,7 +229,8 @@ def _scratch(nthreads):
     chain's natural frequencies make some 260 calls). Every sweep writes the entries it
     reads (its start, each step, each mark), so the reuse cannot carry one call's
     history into another -- as the frequencies of one call always shared it."""
-    return (np.zeros((nthreads, 2, MAXSTEPS, NQ, NQ)), np.zeros((nthreads, 2, MAXSTEPS, NQ, NQ)),
+    return (np.zeros((nthreads, 2, MAXSTEPS, NQ, NQ)),
+            np.zeros((nthreads, 2, MAXSTEPS, NQ, NQ)),
             np.zeros((nthreads, 2, 2 * MAXSTEPS, NQ, NQ)),
             np.zeros((nthreads, 2, MAXSTEPS, 4), dtype=np.int64))
 
