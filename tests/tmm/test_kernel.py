@@ -9,7 +9,7 @@ divergence of the kernel's primitives, its rounding-error bounds or its encoding
 program (a dropped point element, a wrong member form, a mirrored sweep that meets at
 the wrong node).
 
-Slow: the first use of the kernel compiles it (about four CPU minutes, then cached).
+Slow: the first use of the kernel compiles it (about three CPU minutes, then cached).
 """
 
 from __future__ import annotations
@@ -84,7 +84,7 @@ def test_kernel_frequencies_equal_the_numpy_path(name, monkeypatch):
 
 
 def test_kernel_is_opt_in(monkeypatch):
-    """Default: never compile unasked (its first compile costs about four CPU minutes)."""
+    """Default: never compile unasked (its first compile costs about three CPU minutes)."""
     monkeypatch.delenv("FLEXDYN_KERNEL", raising=False)
     assert kernel.enabled(10**6) is False
     monkeypatch.setenv("FLEXDYN_KERNEL", "auto")
@@ -176,3 +176,22 @@ def test_the_lean_search_agrees_on_both_paths(monkeypatch):
     np.testing.assert_array_equal(c1, c0)
     np.testing.assert_array_equal(s1, s0)
     np.testing.assert_allclose(l1, l0, rtol=0, atol=1e-6)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("left", ["sliding", "pinned"])
+@pytest.mark.parametrize("kind", ["timo", "beam"])
+def test_a_short_stiff_member_at_a_partly_constrained_end_keeps_its_digits_compiled(
+        left, kind, monkeypatch):
+    """The kernel enters the first member or group from a free or partly constrained end
+    by its transfer matrix as the numpy path does (``_transfer_start``): it condensed them
+    in stiffness form and gave the harness's 1e-4 member at a sliding end enclosures 0.11
+    wide (9e-8 at a pinned end; honest, but every digit lost). The harness test itself on
+    the compiled path: containment against the independent multiprecision determinant and
+    enclosures below 1e-8."""
+    import tests.analysis.test_stress_harness as harness
+
+    monkeypatch.setenv("FLEXDYN_KERNEL", "numba")
+    kernel_plan.cache_clear()
+    harness.test_a_short_stiff_member_at_a_sliding_or_pinned_end_keeps_its_digits(left, kind)
+    kernel_plan.cache_clear()

@@ -13,8 +13,8 @@ import math
 import numpy as np
 from numba import njit
 
-from flexdyn.tmm._kernel_members import (SAFETY, U, gamma, group_transfer, inertia, inv,
-                                         member_matrices, slogdet)
+from flexdyn.tmm._kernel_members import (F_BEND, SAFETY, U, gamma, group_transfer, inertia,
+                                         inv, member_matrices, slogdet)
 
 NQ = 8
 MAXSTEPS = 4096
@@ -187,8 +187,23 @@ def sweep(codes, ioff, foff, ip, fp, stop, rows, d, w, bound, Ah, Bh, Eh, dims):
             certain = certain and okj
             plog += -ldt
             psign *= sdt * (-1.0) ** d
-            res3 = _member(K, G, D, ED, d, bound, Ah, Bh, Eh, dims, ns, fwd, since)
-            K, G, ns, fwd, since, c_, ok_, r_, l_, s_ = res3
+            st = _start(K, G, d, logdet)
+            if st > 0 and _member_phase(ip, fp, io + 1, fo, w) <= 1.5:
+                # :meth:`Uniform.apply`: from a free or partly constrained end a member of
+                # phase <= 1.5 enters by its transfer matrix (no cancellation of its
+                # stiffness form against the motion the end allows); the pole factor and
+                # J0 are the stiffness form's
+                T, ET, _j, _o, _l, _s = member_matrices(ip, fp, io + 1, fo, d, w, bound, True)
+                if st == 1:
+                    res6 = _riccati(K, T, ET, d, bound, Ah, Bh, Eh, dims, ns, fwd, since)
+                    K, ns, fwd, since, c_, ok_, r_, l_, s_, pl_, ps_ = res6
+                else:
+                    res7 = _transfer_start(G, T, ET, D[:d, :d].copy(), ED[:d, :d].copy(), d,
+                                           bound, Ah, Bh, Eh, dims)
+                    K, G, ns, fwd, since, c_, ok_, r_, l_, s_ = res7
+            else:
+                res3 = _member(K, G, D, ED, d, bound, Ah, Bh, Eh, dims, ns, fwd, since)
+                K, G, ns, fwd, since, c_, ok_, r_, l_, s_ = res3
             count += c_
             certain = certain and ok_
             ratio = max(ratio, r_)
@@ -197,6 +212,20 @@ def sweep(codes, ioff, foff, ip, fp, stop, rows, d, w, bound, Ah, Bh, Eh, dims):
         elif code == GROUP:
             T, ET = group_transfer(ip, fp, io, fo, d, w, bound, Mx, Ex, B4, E4, M4, R4,
                                    tmp, tmpE)
+            if _start(K, G, d, logdet) == 2:
+                # :meth:`Group.apply`: the first group from a pinned or sliding end
+                Daa, EDaa = _daa(T, ET, d, bound)
+                res8 = _transfer_start(G, T, ET, Daa, EDaa, d, bound, Ah, Bh, Eh, dims)
+                K, G, ns, fwd, since, c_, ok_, r_, l_, s_ = res8
+                s_t, l_t = slogdet(T[:d, d:].copy())
+                count += c_
+                certain = certain and ok_
+                ratio = max(ratio, r_)
+                logdet += l_
+                sign *= s_
+                plog += -l_t
+                psign *= s_t * (-1.0) ** d
+                continue
             K, G, ns, fwd, since = _try_full(K, G, d, bound, Ah, Bh, Eh, dims, ns, fwd,
                                             since)
             if G.shape[1] == d and _is_eye(G):
@@ -218,6 +247,106 @@ def sweep(codes, ioff, foff, ip, fp, stop, rows, d, w, bound, Ah, Bh, Eh, dims):
             plog += pl_
             psign *= ps_
     return K, G, count, certain, ratio, logdet, sign, plog, psign, ns, fwd
+
+
+@njit(cache=True)
+def _start(K, G, d, logdet):
+    """1 at a free start, 2 at a partly constrained one, else 0 --
+    :meth:`SweepState.at_free_start` / :meth:`~SweepState.at_boundary_start`: nothing swept
+    yet (zero stiffness, no pivot)."""
+    if logdet != 0.0:
+        return 0
+    for v in K.ravel():
+        if v != 0.0:
+            return 0
+    nq = G.shape[1]
+    if nq == d and G.shape[0] == d and _is_eye(G):
+        return 1
+    if 0 < nq < d:
+        return 2
+    return 0
+
+
+@njit(cache=True)
+def _member_phase(ip, fp, io, fo, w):
+    """:meth:`Uniform.phase` of a member encoded at ``(io, fo)`` (Euler-Bernoulli and rod
+    fields: the kernel's members) at ``|s|^2 = w^2`` -- the fields' ``phase_of``."""
+    nf = ip[io]
+    L = fp[fo]
+    s2 = w * w
+    lam = 0.0
+    for k in range(nf):
+        base = fo + 1 + 5 * k
+        p1, p2 = fp[base + 1], fp[base + 2]
+        if ip[io + 1 + 4 * k] == F_BEND:
+            lam = max(lam, L * (abs(p2) * s2 / abs(p1)) ** 0.25)
+        else:
+            lam = max(lam, L * math.sqrt(abs(p2) * s2 / abs(p1)))
+    return lam
+
+
+@njit(cache=True)
+def _daa(T, ET, d, bound):
+    """``D_aa = T_uf^-1 T_uu`` and its bound, as in :func:`_riccati`
+    (:func:`flexdyn.tmm.uniform.daa_from_uf`)."""
+    Tuu = T[:d, :d].copy()
+    Tuf = T[:d, d:].copy()
+    X = inv(Tuf)
+    Daa = _mm(X, Tuu)
+    EDaa = np.zeros((d, d))
+    if bound:
+        F = ET[:d, d:] + gamma(4 * d) * np.abs(Tuf)
+        aX = np.abs(X)
+        EDaa = 2.0 * (_mm(_mm(aX, F), np.abs(Daa)) + _mm(aX, ET[:d, :d]) +
+                      gamma(d + 1) * _mm(aX, np.abs(Tuu)))
+    return Daa, EDaa
+
+
+@njit(cache=True)
+def _transfer_start(G, T, ET, Daa, EDaa, d, bound, Ah, Bh, Eh, dims):
+    """:meth:`SweepState.member_transfer_start`: the first member or group from a partly
+    constrained end (``u_a = G q``, reactions ``f_a = N r``), ``K = (T_f B)(T_u B)^-1``
+    with ``B = diag(G, N)``; the pivot ``G^T D_aa G`` enters the count and ``log|det|``.
+    The error history starts afresh (the state before was exactly zero)."""
+    nq = G.shape[1]
+    u, sv, vt = np.linalg.svd(np.ascontiguousarray(G.T))
+    rank = 0
+    for v in sv:
+        if v > 1e-12 * max(1.0, sv[0]):
+            rank += 1
+    N = np.ascontiguousarray(vt[rank:].T)
+    B = np.zeros((2 * d, d))
+    B[:d, :nq] = G
+    B[d:, nq:] = N
+    TB = _mm(T, B)
+    Mm = TB[:d].copy()
+    Nn = TB[d:].copy()
+    P = _mm(_mm(np.ascontiguousarray(G.T), Daa), G)
+    aG = np.abs(G)
+    aGT = np.ascontiguousarray(aG.T)
+    local = np.zeros((nq, nq))
+    if bound:
+        local = _mm(_mm(aGT, EDaa), aG) + gamma(2 * d) * _mm(_mm(aGT, np.abs(Daa)), aG)
+    zero = np.zeros((nq, nq))
+    fwd0 = np.zeros((nq, nq))
+    neg, ok, r, la, s = _pivot_account(P, zero, zero, local, bound, Ah, Bh, Eh, dims, 1, fwd0)
+    Mi = inv(Mm)
+    Kn = _mm(Nn, Mi)
+    fresh = np.zeros((d, d))
+    if bound:
+        aKn, aMi, aB = np.abs(Kn), np.abs(Mi), np.abs(B)
+        EB = _mm(ET, aB) + gamma(2 * d) * _mm(np.abs(T), aB)
+        fresh = _mm(EB[d:] + _mm(aKn, EB[:d]) +
+                    gamma(2 * d + 2) * (np.abs(Nn) + _mm(aKn, np.abs(Mm))), aMi) + \
+            gamma(2 * d + 2) * aKn
+        fresh = np.maximum(fresh, fresh.T)
+    Kn = 0.5 * (Kn + Kn.T)
+    dims[0, 0] = -1
+    dims[0, 1] = d
+    dims[0, 3] = 1
+    Eh[0, :, :] = 0.0
+    Eh[0, :d, :d] = fresh
+    return Kn, np.eye(d), 1, fresh.copy(), 0, neg, ok, r, la, s
 
 
 @njit(cache=True)

@@ -11,12 +11,14 @@ for any pivot the screen cannot certify) -- so the two paths agree to rounding, 
 test checks. It returns, per frequency, the Wittrick-Williams count, whether it is
 certain, the margin ratio, and the sign and ``log|F|`` of the entire characteristic
 function (for the Illinois refinement). The frequencies of a call are split into one
-contiguous chunk per thread (numba's threads, ``NUMBA_NUM_THREADS``); each frequency is
-computed alone, so the results do not depend on the threads.
+contiguous chunk per thread (Python threads running the compiled chunk without the GIL,
+as many as ``NUMBA_NUM_THREADS``); each frequency is computed alone, so the results do
+not depend on the threads. The first member or group from a free or partly constrained
+end enters by its transfer matrix, as on the numpy path.
 
 Programs it does not cover (parallel elements, rigidly carried DOFs, damping, impedances
 with internal modes) stay on the numpy path. The kernel is opt-in (``FLEXDYN_KERNEL=numba``
-or ``auto``, see :func:`enabled`): its first use compiles it, which takes about two CPU
+or ``auto``, see :func:`enabled`): its first use compiles it, which takes about three CPU
 minutes, and its compiled functions are cached on disk.
 """
 
@@ -45,7 +47,7 @@ def enabled(n_ops: int = MIN_OPS) -> bool:
     = ``numpy`` (default: never), ``numba`` (always where it applies), ``auto`` (programs
     of at least :data:`MIN_OPS` operations) -- when numba is installed.
 
-    The kernel is opt-in: its first use compiles it (about four CPU minutes, then cached on
+    The kernel is opt-in: its first use compiles it (about three CPU minutes, then cached on
     disk), which no command should spend unasked.
     """
     import os
