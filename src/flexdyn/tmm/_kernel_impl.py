@@ -788,7 +788,12 @@ def _run_chunk(omega, lo, hi, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound,
             certain[i] = False
             ratio[i] = np.inf
             continue
-        Fm = ALi.T @ KL @ ALi + ARi.T @ KR @ ARi
+        # (contiguous operands: numba's ``@`` would copy them, and warn at compile time)
+        KL = np.ascontiguousarray(KL)
+        KR = np.ascontiguousarray(KR)
+        ALt = np.ascontiguousarray(ALi.T)
+        ARt = np.ascontiguousarray(ARi.T)
+        Fm = ALt @ KL @ ALi + ARt @ KR @ ARi
         neg = 0
         ok = True
         r = 0.0
@@ -797,10 +802,10 @@ def _run_chunk(omega, lo, hi, d, encl, encr, m, nr, rowsl, rowsr, AL, AR, bound,
         mm = Fm.shape[0]
         if mm > 0:
             if bound:
-                EF = exact(np.ascontiguousarray(ALi.T), ALi, AhL, BhL, EhL, dimsL, nsL) + \
-                    exact(np.ascontiguousarray(ARi.T), ARi, AhR, BhR, EhR, dimsR, nsR) + \
-                    gamma(ALi.shape[0] + 2) * (np.abs(ALi).T @ np.abs(KL) @ np.abs(ALi) +
-                                               np.abs(ARi).T @ np.abs(KR) @ np.abs(ARi))
+                EF = exact(ALt, ALi, AhL, BhL, EhL, dimsL, nsL) + \
+                    exact(ARt, ARi, AhR, BhR, EhR, dimsR, nsR) + \
+                    gamma(ALi.shape[0] + 2) * (np.abs(ALt) @ np.abs(KL) @ np.abs(ALi) +
+                                               np.abs(ARt) @ np.abs(KR) @ np.abs(ARi))
                 EF = np.maximum(EF, EF.T)
                 neg, ok, r = inertia(Fm, EF)
             else:
