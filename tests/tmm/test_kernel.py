@@ -113,6 +113,30 @@ def test_kernel_results_do_not_depend_on_the_number_of_threads(monkeypatch):
 
 
 @pytest.mark.slow
+def test_concurrent_callers_do_not_share_the_kernels_scratch(monkeypatch):
+    """The scratch is reused across calls; two threads counting at the same time (threaded
+    sweeps, the explorer's server) must each get results bit-identical to a call made
+    alone -- a scratch shared between callers would mix their error histories."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    monkeypatch.setenv("FLEXDYN_KERNEL", "numba")
+    kernel_plan.cache_clear()
+    progs = [_random_chain(300, 11).program, _random_chain(200, 3).program]
+    omegas = [np.linspace(1.0, 4000.0, 40), np.linspace(2.0, 3000.0, 40)]
+    plans = [kernel_plan(p, float(w.max() ** 2), 0) for p, w in zip(progs, omegas)]
+    assert all(p is not None for p in plans)
+    alone = [kernel.count_batch(p, w, bound=True, threads=2) for p, w in zip(plans, omegas)]
+    with ThreadPoolExecutor(max_workers=4) as ex:
+        futs = [ex.submit(kernel.count_batch, plans[k % 2], omegas[k % 2], bound=True,
+                          threads=2) for k in range(8)]
+        together = [f.result() for f in futs]
+    for k, r in enumerate(together):
+        for a, b in zip(alone[k % 2], r):
+            np.testing.assert_array_equal(a, b)
+    kernel_plan.cache_clear()
+
+
+@pytest.mark.slow
 def test_kernel_results_do_not_depend_on_what_its_scratch_held(monkeypatch):
     """The error-history scratch is allocated once and reused by every call: a sweep must
     write every entry it reads. Scratch filled with NaN (dimensions -1) and with huge

@@ -24,6 +24,7 @@ minutes, and its compiled functions are cached on disk.
 
 from __future__ import annotations
 
+import threading
 from functools import lru_cache
 
 import numpy as np
@@ -202,7 +203,7 @@ def count_batch(plan, omega, *, bound, threads=None):
     ratio = np.zeros(n)
     fsign = np.ones(n)
     flog = np.zeros(n)
-    Ah, Bh, Eh, dims = _scratch(nchunk)
+    Ah, Bh, Eh, dims = _scratch(max(int(threads), 1))     # (its first nchunk sets)
 
     def chunk(c):
         K._run_chunk(omega, (c * n) // nchunk, ((c + 1) * n) // nchunk, d, encl, encr, m, nr,
@@ -213,7 +214,7 @@ def count_batch(plan, omega, *, bound, threads=None):
     if nchunk == 1:
         chunk(0)
     else:
-        list(_pool(nchunk).map(chunk, range(nchunk)))     # (list: re-raises an error)
+        list(_pool(int(threads)).map(chunk, range(nchunk)))    # (list: re-raises errors)
     return counts, certain, ratio, fsign, flog
 
 
@@ -224,17 +225,22 @@ def _pool(nthreads):
     return ThreadPoolExecutor(max_workers=nthreads, thread_name_prefix="flexdyn-kernel")
 
 
-@lru_cache(maxsize=4)
+_local = threading.local()
+
+
 def _scratch(nthreads):
     """Error-history scratch for ``nthreads`` chunks (two sweeps each), allocated once per
-    process: about 16 MB a thread, which zeroing per call cost 12 ms (a 1000-member
+    calling thread: about 16 MB a chunk, which zeroing per call cost 12 ms (a 1000-member
     chain's natural frequencies make some 260 calls). Every sweep writes the entries it
-    reads (its start, each step, each mark), so the reuse cannot carry one call's
-    history into another -- as the frequencies of one call always shared it."""
-    return (np.zeros((nthreads, 2, MAXSTEPS, NQ, NQ)),
-            np.zeros((nthreads, 2, MAXSTEPS, NQ, NQ)),
-            np.zeros((nthreads, 2, 2 * MAXSTEPS, NQ, NQ)),
-            np.zeros((nthreads, 2, MAXSTEPS, 4), dtype=np.int64))
-
-
-__all__ += ["Unsupported"]
+    reads (its start, each step, each mark), so the reuse cannot carry one call's history
+    into another -- as the frequencies of one call always shared it; a test fills it with
+    NaN. Per calling thread, so that concurrent callers (threaded sweeps) never share it."""
+    sets = getattr(_local, "sets", None)
+    if sets is None:
+        sets = _local.sets = {}
+    if nthreads not in sets:
+        sets[nthreads] = (np.zeros((nthreads, 2, MAXSTEPS, NQ, NQ)),
+                          np.zeros((nthreads, 2, MAXSTEPS, NQ, NQ)),
+                          np.zeros((nthreads, 2, 2 * MAXSTEPS, NQ, NQ)),
+                          np.zeros((nthreads, 2, MAXSTEPS, 4), dtype=np.int64))
+    return sets[nthreads]
