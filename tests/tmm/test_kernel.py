@@ -45,6 +45,22 @@ CHAINS = {
 }
 
 
+def _compiled_plan(monkeypatch, chain, omega):
+    """The kernel's plan of ``chain``'s band up to ``max(omega)`` (the kernel switched on)."""
+    monkeypatch.setenv("FLEXDYN_KERNEL", "numba")
+    kernel_plan.cache_clear()
+    plan = kernel_plan(chain.program, float(np.max(omega) ** 2), 0)
+    assert plan is not None
+    return plan
+
+
+def _same(first, *others):
+    """Every result array of ``others`` bit-identical to ``first``'s."""
+    for r in others:
+        for a, b in zip(first, r):
+            np.testing.assert_array_equal(a, b)
+
+
 def _both(monkeypatch, fn):
     out = {}
     for mode in ("numpy", "numba"):
@@ -98,17 +114,10 @@ def test_kernel_results_do_not_depend_on_the_number_of_threads(monkeypatch):
     certainty, margins and the characteristic function must be bit-identical with 1, 2
     and 5 threads (each frequency is computed alone; a shared scratch array between
     threads would make them differ)."""
-    monkeypatch.setenv("FLEXDYN_KERNEL", "numba")
-    kernel_plan.cache_clear()
-    prog = _random_chain(300, 11).program
     omega = np.linspace(1.0, 4000.0, 37)
-    plan = kernel_plan(prog, float(omega.max() ** 2), 0)
-    assert plan is not None
+    plan = _compiled_plan(monkeypatch, _random_chain(300, 11), omega)
     for bound in (False, True):
-        runs = [kernel.count_batch(plan, omega, bound=bound, threads=t) for t in (1, 2, 5)]
-        for r in runs[1:]:
-            for a, b in zip(runs[0], r):
-                np.testing.assert_array_equal(a, b)
+        _same(*[kernel.count_batch(plan, omega, bound=bound, threads=t) for t in (1, 2, 5)])
     kernel_plan.cache_clear()
 
 
@@ -119,20 +128,16 @@ def test_concurrent_callers_do_not_share_the_kernels_scratch(monkeypatch):
     alone -- a scratch shared between callers would mix their error histories."""
     from concurrent.futures import ThreadPoolExecutor
 
-    monkeypatch.setenv("FLEXDYN_KERNEL", "numba")
-    kernel_plan.cache_clear()
-    progs = [_random_chain(300, 11).program, _random_chain(200, 3).program]
     omegas = [np.linspace(1.0, 4000.0, 40), np.linspace(2.0, 3000.0, 40)]
-    plans = [kernel_plan(p, float(w.max() ** 2), 0) for p, w in zip(progs, omegas)]
-    assert all(p is not None for p in plans)
+    plans = [_compiled_plan(monkeypatch, _random_chain(300, 11), omegas[0]),
+             _compiled_plan(monkeypatch, _random_chain(200, 3), omegas[1])]
     alone = [kernel.count_batch(p, w, bound=True, threads=2) for p, w in zip(plans, omegas)]
     with ThreadPoolExecutor(max_workers=4) as ex:
         futs = [ex.submit(kernel.count_batch, plans[k % 2], omegas[k % 2], bound=True,
                           threads=2) for k in range(8)]
         together = [f.result() for f in futs]
     for k, r in enumerate(together):
-        for a, b in zip(alone[k % 2], r):
-            np.testing.assert_array_equal(a, b)
+        _same(alone[k % 2], r)
     kernel_plan.cache_clear()
 
 
@@ -144,12 +149,8 @@ def test_kernel_results_do_not_depend_on_what_its_scratch_held(monkeypatch):
     step or mark would turn NaN or change)."""
     from flexdyn.tmm import _kernel_impl as K
 
-    monkeypatch.setenv("FLEXDYN_KERNEL", "numba")
-    kernel_plan.cache_clear()
-    prog = _random_chain(300, 11).program
     omega = np.linspace(1.0, 4000.0, 23)
-    plan = kernel_plan(prog, float(omega.max() ** 2), 0)
-    assert plan is not None
+    plan = _compiled_plan(monkeypatch, _random_chain(300, 11), omega)
     d, encl, encr, m, nr, rowsl, rowsr, AL, AR = plan
 
     def scratch(fill):
@@ -169,9 +170,7 @@ def test_kernel_results_do_not_depend_on_what_its_scratch_held(monkeypatch):
                          *out, Ah[0, 0], Bh[0, 0], Eh[0, 0], dims[0, 0], Ah[0, 1], Bh[0, 1],
                          Eh[0, 1], dims[0, 1])
             runs.append(out)
-        for r in runs[1:]:
-            for a, b in zip(runs[0], r):
-                np.testing.assert_array_equal(a, b)
+        _same(*runs)
     kernel_plan.cache_clear()
 
 

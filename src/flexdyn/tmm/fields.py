@@ -58,6 +58,15 @@ class _Damping:
     def undamped(self):
         return replace(self, eta=0.0, c=0.0)
 
+    @classmethod
+    def group_bound(cls, fields, lengths, s2abs):
+        """True if consecutive fields of ``lengths`` may be grouped at ``|s|^2 <= s2abs``:
+        :meth:`run_ok` on their worst constants (:meth:`worst_of`) and total length."""
+        c = fields[0].constants()
+        for f in fields[1:]:
+            c = cls.worst_of(c, f.constants())
+        return cls.run_ok(c, float(sum(lengths)), s2abs)
+
     def _factor(self, lap):
         return (1.0 + self.eta * lap.s) if self.eta else 1.0
 
@@ -195,17 +204,9 @@ class BendingField(_Damping):
         return (min(a[0], b[0]), max(a[1], b[1]), min(a[2], b[2]), max(a[3], b[3]))
 
     @staticmethod
-    def group_bound(fields, lengths, s2abs):
-        """True if consecutive fields of ``lengths`` form a run with no clamped-clamped
-        frequency below ``sqrt(s2abs)`` and total phase at most one (:meth:`run_ok`)."""
-        c = fields[0].constants()
-        for f in fields[1:]:
-            c = BendingField.worst_of(c, f.constants())
-        return BendingField.run_ok(c, float(sum(lengths)), s2abs)
-
-    @staticmethod
     def run_ok(c, length, s2abs):
-        """:meth:`group_bound` on the run's worst constants ``c`` and total ``length``.
+        """No clamped-clamped frequency below ``sqrt(s2abs)`` and total phase at most one,
+        for a run with worst constants ``c`` and total ``length``.
 
         Rayleigh: the run's lowest clamped-clamped eigenvalue is above that of a uniform
         member with the smallest stiffnesses and the largest inertias of the run, bounded
@@ -294,16 +295,9 @@ class RodField(_Damping):
         return (min(a[0], b[0]), max(a[1], b[1]))
 
     @staticmethod
-    def group_bound(fields, lengths, s2abs):
-        """Phase at most one (then also below the first clamped-clamped root ``pi``)."""
-        c = fields[0].constants()
-        for f in fields[1:]:
-            c = RodField.worst_of(c, f.constants())
-        return RodField.run_ok(c, float(sum(lengths)), s2abs)
-
-    @staticmethod
     def run_ok(c, length, s2abs):
-        """:meth:`group_bound` on the worst constants ``c`` and total ``length``."""
+        """Phase at most one (then also below the first clamped-clamped root ``pi``), on the
+        worst constants ``c`` and total ``length``."""
         EA, rho = c
         return length * math.sqrt(rho * s2abs / EA) <= 1.0
 
