@@ -99,6 +99,43 @@ def test_kernel_frequencies_equal_the_numpy_path(name, monkeypatch):
     assert (f0.lower <= f1.omega).all() and (f1.omega <= f0.upper).all()
 
 
+def test_a_changed_members_file_drops_the_cached_sweep(monkeypatch, tmp_path):
+    """numba re-validates a cache against the function's own file only; the sweep embeds
+    the members' code from ``_kernel_members.py``. With a stamp that does not match the
+    members' digest, every cached function of ``_kernel_impl`` is flushed and the stamp
+    renewed; with a matching stamp nothing is flushed. (Stand-in dispatchers: no
+    compilation.)"""
+    import types
+
+    flushed = []
+
+    class FakeCache:
+        cache_path = str(tmp_path)
+
+        def __init__(self, name):
+            self.name = name
+
+        def flush(self):
+            flushed.append(self.name)
+
+    def fake(name):
+        def py_func():
+            pass
+        py_func.__module__ = "fake_impl"
+        return types.SimpleNamespace(_cache=FakeCache(name), py_func=py_func)
+
+    K = types.ModuleType("fake_impl")
+    K._run_chunk, K.sweep = fake("_run_chunk"), fake("sweep")
+    (tmp_path / "flexdyn_kernel_members.sha").write_text("stale\n")
+    kernel._refresh_cache(K)
+    assert sorted(flushed) == ["_run_chunk", "sweep"]
+    assert (tmp_path / "flexdyn_kernel_members.sha").read_text().strip() == \
+        kernel._members_digest()
+    flushed.clear()
+    kernel._refresh_cache(K)
+    assert flushed == []
+
+
 def test_kernel_is_opt_in(monkeypatch):
     """Default: never compile unasked (its first compile costs about three CPU minutes)."""
     monkeypatch.delenv("FLEXDYN_KERNEL", raising=False)

@@ -13,8 +13,9 @@ import math
 import numpy as np
 from numba import njit
 
-from flexdyn.tmm._kernel_members import (F_BEND, SAFETY, U, gamma, group_transfer, inertia,
-                                         inv, member_matrices, slogdet)
+from flexdyn.tmm._kernel_members import (F_BEND, SAFETY, U, abs_into, gamma, group_transfer,
+                                         inertia, inertia_small, inv, inv_into,
+                                         member_matrices, mm_into, slogdet)
 
 NQ = 8
 MAXSTEPS = 4096
@@ -26,20 +27,7 @@ POINT, POINTZ, MAP, RELEASE, CONSTRAIN, MEMBER, GROUP = 0, 1, 2, 3, 4, 5, 6
 def _mm(A, B):
     """``A @ B`` by loops: on the kernel's small matrices (at most 8 x 8) much faster
     than a BLAS call (the bounds' ``gamma`` factors hold for any summation order)."""
-    n, k = A.shape
-    m = B.shape[1]
-    out = np.zeros((n, m))
-    for i in range(n):
-        for p in range(k):
-            a = A[i, p]
-            for j in range(m):
-                out[i, j] += a * B[p, j]
-    return out
-
-
-@njit(cache=True)
-def _matmul_abs(A, B):
-    return np.abs(A) @ np.abs(B)
+    return mm_into(A, B, np.empty((A.shape[0], B.shape[1])))
 
 
 @njit(cache=True)
@@ -647,103 +635,6 @@ def _stiffness_from_transfer(T, ET, d, bound):
 
 
 @njit(cache=True)
-def _mm_into(A, B, out):
-    """``out = A @ B`` with :func:`_mm`'s arithmetic (the same sums in the same order),
-    into workspace; returns ``out``."""
-    n, k = A.shape
-    m = B.shape[1]
-    for i in range(n):
-        for j in range(m):
-            out[i, j] = 0.0
-    for i in range(n):
-        for p in range(k):
-            a = A[i, p]
-            for j in range(m):
-                out[i, j] += a * B[p, j]
-    return out
-
-
-@njit(cache=True)
-def _abs_into(A, out):
-    for i in range(A.shape[0]):
-        for j in range(A.shape[1]):
-            out[i, j] = abs(A[i, j])
-    return out
-
-
-@njit(cache=True)
-def _inv_into(A, out):
-    """:func:`~flexdyn.tmm._kernel_members.inv` (the same closed forms up to 2 x 2) into
-    workspace."""
-    n = A.shape[0]
-    if n == 1:
-        out[0, 0] = 1.0 / A[0, 0]
-    elif n == 2:
-        det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
-        out[0, 0] = A[1, 1] / det
-        out[1, 1] = A[0, 0] / det
-        out[0, 1] = -A[0, 1] / det
-        out[1, 0] = -A[1, 0] / det
-    else:
-        out[:, :] = np.linalg.inv(np.ascontiguousarray(A))
-    return out
-
-
-@njit(cache=True)
-def _inertia_small(P, EP):
-    """:func:`~flexdyn.tmm._kernel_members.inertia` for pivots up to 2 x 2 without its
-    scratch arrays (the same arithmetic); larger ones go to it."""
-    m = P.shape[0]
-    if m > 2:
-        return inertia(P, EP)
-    if m == 0:
-        return 0, True, 0.0
-    s0 = 1.0
-    s1 = 1.0
-    a = abs(P[0, 0])
-    if a > 0:
-        s0 = 1.0 / math.sqrt(a)
-    if m == 2:
-        a = abs(P[1, 1])
-        if a > 0:
-            s1 = 1.0 / math.sqrt(a)
-    Es2 = 0.0
-    Pn2 = 0.0
-    p00 = 0.0
-    p01 = 0.0
-    p11 = 0.0
-    for i in range(m):
-        si = s0 if i == 0 else s1
-        for j in range(m):
-            sj = s0 if j == 0 else s1
-            v = 0.5 * (P[i, j] + P[j, i]) * si * sj
-            if i == 0 and j == 0:
-                p00 = v
-            elif i == 0 and j == 1:
-                p01 = v
-            elif i == 1 and j == 1:
-                p11 = v
-            e = EP[i, j] * si * sj
-            Es2 += e * e
-            Pn2 += v * v
-    if not (math.isfinite(Es2) and math.isfinite(Pn2)):
-        return 0, False, np.inf
-    if m == 1:
-        lmin = abs(p00)
-        neg = 1 if p00 < 0 else 0
-    else:
-        tr = 0.5 * (p00 + p11)
-        df = 0.5 * (p00 - p11)
-        r = math.sqrt(df * df + p01 * p01)
-        l1, l2 = tr - r, tr + r
-        neg = (1 if l1 < 0 else 0) + (1 if l2 < 0 else 0)
-        lmin = min(abs(l1), abs(l2))
-    margin = math.sqrt(Es2) + gamma(4 * m) * math.sqrt(Pn2)
-    ratio = margin / lmin if lmin > 0 else np.inf
-    return neg, ratio < 1.0, ratio
-
-
-@njit(cache=True)
 def _riccati(K, T, ET, d, bound, Ah, Bh, Eh, dims, ns, fwd, since, W):
     """:meth:`SweepState.member_transfer`; every intermediate in the workspace ``W``
     (``n x NQ x NQ``, no allocation but the new ``K``, the new bound and, rarely, a
@@ -753,8 +644,8 @@ def _riccati(K, T, ET, d, bound, Ah, Bh, Eh, dims, ns, fwd, since, W):
     Tuf = T[:d, d:]
     Tfu = T[d:, :d]
     Tff = T[d:, d:]
-    X = _inv_into(Tuf, W[0, :d, :d])
-    Daa = _mm_into(X, Tuu, W[1, :d, :d])
+    X = inv_into(Tuf, W[0, :d, :d])
+    Daa = mm_into(X, Tuu, W[1, :d, :d])
     P = W[2, :d, :d]
     local = W[3, :d, :d]
     for i in range(d):
@@ -768,58 +659,58 @@ def _riccati(K, T, ET, d, bound, Ah, Bh, Eh, dims, ns, fwd, since, W):
         for i in range(d):
             for j in range(d):
                 F[i, j] = ET[i, d + j] + g4d * abs(Tuf[i, j])
-        aX = _abs_into(X, W[5, :d, :d])
-        t2 = _mm_into(_mm_into(aX, F, W[6, :d, :d]), _abs_into(Daa, W[7, :d, :d]),
+        aX = abs_into(X, W[5, :d, :d])
+        t2 = mm_into(mm_into(aX, F, W[6, :d, :d]), abs_into(Daa, W[7, :d, :d]),
                       W[8, :d, :d])
-        t3 = _mm_into(aX, ET[:d, :d], W[9, :d, :d])
-        t4 = _mm_into(aX, _abs_into(Tuu, W[10, :d, :d]), W[11, :d, :d])
+        t3 = mm_into(aX, ET[:d, :d], W[9, :d, :d])
+        t4 = mm_into(aX, abs_into(Tuu, W[10, :d, :d]), W[11, :d, :d])
         g1 = gamma(d + 1)
         g2 = gamma(2)
         for i in range(d):
             for j in range(d):
                 local[i, j] = 2.0 * (t2[i, j] + t3[i, j] + g1 * t4[i, j]) + g2 * abs(P[i, j])
     neg, ok, r, la, s = _pivot_account_eye(P, local, bound, Ah, Bh, Eh, dims, ns, fwd, W)
-    t = _mm_into(Tuf, K, W[12, :d, :d])
+    t = mm_into(Tuf, K, W[12, :d, :d])
     M = W[13, :d, :d]
     for i in range(d):
         for j in range(d):
             M[i, j] = Tuu[i, j] + t[i, j]
-    t = _mm_into(Tff, K, W[12, :d, :d])
+    t = mm_into(Tff, K, W[12, :d, :d])
     N = W[14, :d, :d]
     for i in range(d):
         for j in range(d):
             N[i, j] = Tfu[i, j] + t[i, j]
-    Mi = _inv_into(M, W[15, :d, :d])
-    Kn = _mm_into(N, Mi, W[16, :d, :d])
+    Mi = inv_into(M, W[15, :d, :d])
+    Kn = mm_into(N, Mi, W[16, :d, :d])
     if bound:
-        aK = _abs_into(K, W[17, :d, :d])
-        aKn = _abs_into(Kn, W[18, :d, :d])
-        aMi = _abs_into(Mi, W[19, :d, :d])
+        aK = abs_into(K, W[17, :d, :d])
+        aKn = abs_into(Kn, W[18, :d, :d])
+        aMi = abs_into(Mi, W[19, :d, :d])
         # rnd = g (|Tfu| + |Tff| aK + aKn (|Tuu| + |Tuf| aK))
-        u1 = _mm_into(_abs_into(Tuf, W[20, :d, :d]), aK, W[21, :d, :d])
+        u1 = mm_into(abs_into(Tuf, W[20, :d, :d]), aK, W[21, :d, :d])
         u2 = W[22, :d, :d]
         for i in range(d):
             for j in range(d):
                 u2[i, j] = abs(Tuu[i, j]) + u1[i, j]
-        u3 = _mm_into(aKn, u2, W[23, :d, :d])
-        u4 = _mm_into(_abs_into(Tff, W[20, :d, :d]), aK, W[21, :d, :d])
+        u3 = mm_into(aKn, u2, W[23, :d, :d])
+        u4 = mm_into(abs_into(Tff, W[20, :d, :d]), aK, W[21, :d, :d])
         rnd = W[24, :d, :d]
         for i in range(d):
             for j in range(d):
                 rnd[i, j] = g22 * (abs(Tfu[i, j]) + u4[i, j] + u3[i, j])
         # fresh = (Efu + Eff aK + aKn (Euu + Euf aK) + rnd) aMi + g aKn
-        v1 = _mm_into(ET[:d, d:], aK, W[20, :d, :d])
+        v1 = mm_into(ET[:d, d:], aK, W[20, :d, :d])
         v2 = W[21, :d, :d]
         for i in range(d):
             for j in range(d):
                 v2[i, j] = ET[i, j] + v1[i, j]
-        v3 = _mm_into(aKn, v2, W[22, :d, :d])
-        v4 = _mm_into(ET[d:, d:], aK, W[23, :d, :d])
+        v3 = mm_into(aKn, v2, W[22, :d, :d])
+        v4 = mm_into(ET[d:, d:], aK, W[23, :d, :d])
         v5 = W[25, :d, :d]
         for i in range(d):
             for j in range(d):
                 v5[i, j] = ET[d + i, j] + v4[i, j] + v3[i, j] + rnd[i, j]
-        v6 = _mm_into(v5, aMi, W[26, :d, :d])
+        v6 = mm_into(v5, aMi, W[26, :d, :d])
         fresh = np.empty((d, d))
         for i in range(d):
             for j in range(d):
@@ -828,7 +719,7 @@ def _riccati(K, T, ET, d, bound, Ah, Bh, Eh, dims, ns, fwd, since, W):
         for i in range(d):
             for j in range(d):
                 fs[i, j] = np.maximum(fresh[i, j], fresh[j, i])
-        t = _mm_into(Kn, Tuf, W[27, :d, :d])
+        t = mm_into(Kn, Tuf, W[27, :d, :d])
         A = W[28, :d, :d]
         for i in range(d):
             for j in range(d):
@@ -854,11 +745,11 @@ def _pivot_account_eye(P, local, bound, Ah, Bh, Eh, dims, ns, fwd, W):
     for i in range(m):
         for j in range(m):
             eye[i, j] = 1.0 if i == j else 0.0
-    t = _mm_into(_mm_into(eye, fwd, W[30, :m, :m]), eye, W[31, :m, :m])
+    t = mm_into(mm_into(eye, fwd, W[30, :m, :m]), eye, W[31, :m, :m])
     for i in range(m):
         for j in range(m):
             t[i, j] = t[i, j] + local[i, j]
-    neg, ok, r = _inertia_small(P, t)
+    neg, ok, r = inertia_small(P, t)
     if ok:
         s, la = slogdet(P)
         return neg, ok, r, la, s

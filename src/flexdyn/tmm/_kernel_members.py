@@ -111,8 +111,100 @@ def inertia(P, EP):
 
 
 @njit(cache=True)
-def absm(A):
-    return np.abs(A)
+def mm_into(A, B, out):
+    """``out = A @ B`` with :func:`flexdyn.tmm._kernel_impl._mm`'s arithmetic (which calls it) (the same sums in the same order),
+    into workspace; returns ``out``."""
+    n, k = A.shape
+    m = B.shape[1]
+    for i in range(n):
+        for j in range(m):
+            out[i, j] = 0.0
+    for i in range(n):
+        for p in range(k):
+            a = A[i, p]
+            for j in range(m):
+                out[i, j] += a * B[p, j]
+    return out
+
+
+@njit(cache=True)
+def abs_into(A, out):
+    for i in range(A.shape[0]):
+        for j in range(A.shape[1]):
+            out[i, j] = abs(A[i, j])
+    return out
+
+
+@njit(cache=True)
+def inv_into(A, out):
+    """:func:`inv` (the same closed forms up to 2 x 2) into
+    workspace."""
+    n = A.shape[0]
+    if n == 1:
+        out[0, 0] = 1.0 / A[0, 0]
+    elif n == 2:
+        det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
+        out[0, 0] = A[1, 1] / det
+        out[1, 1] = A[0, 0] / det
+        out[0, 1] = -A[0, 1] / det
+        out[1, 0] = -A[1, 0] / det
+    else:
+        out[:, :] = np.linalg.inv(np.ascontiguousarray(A))
+    return out
+
+
+@njit(cache=True)
+def inertia_small(P, EP):
+    """:func:`inertia` for pivots up to 2 x 2 without its
+    scratch arrays (the same arithmetic); larger ones go to it."""
+    m = P.shape[0]
+    if m > 2:
+        return inertia(P, EP)
+    if m == 0:
+        return 0, True, 0.0
+    s0 = 1.0
+    s1 = 1.0
+    a = abs(P[0, 0])
+    if a > 0:
+        s0 = 1.0 / math.sqrt(a)
+    if m == 2:
+        a = abs(P[1, 1])
+        if a > 0:
+            s1 = 1.0 / math.sqrt(a)
+    Es2 = 0.0
+    Pn2 = 0.0
+    p00 = 0.0
+    p01 = 0.0
+    p11 = 0.0
+    for i in range(m):
+        si = s0 if i == 0 else s1
+        for j in range(m):
+            sj = s0 if j == 0 else s1
+            v = 0.5 * (P[i, j] + P[j, i]) * si * sj
+            if i == 0 and j == 0:
+                p00 = v
+            elif i == 0 and j == 1:
+                p01 = v
+            elif i == 1 and j == 1:
+                p11 = v
+            e = EP[i, j] * si * sj
+            Es2 += e * e
+            Pn2 += v * v
+    if not (math.isfinite(Es2) and math.isfinite(Pn2)):
+        return 0, False, np.inf
+    if m == 1:
+        lmin = abs(p00)
+        neg = 1 if p00 < 0 else 0
+    else:
+        tr = 0.5 * (p00 + p11)
+        df = 0.5 * (p00 - p11)
+        r = math.sqrt(df * df + p01 * p01)
+        l1, l2 = tr - r, tr + r
+        neg = (1 if l1 < 0 else 0) + (1 if l2 < 0 else 0)
+        lmin = min(abs(l1), abs(l2))
+    margin = math.sqrt(Es2) + gamma(4 * m) * math.sqrt(Pn2)
+    ratio = margin / lmin if lmin > 0 else np.inf
+    return neg, ratio < 1.0, ratio
 
 
 # --------------------------------------------------------------------- EB closed form

@@ -175,7 +175,53 @@ def _compiled():
     """Compile (or load from the on-disk cache) the kernel's functions."""
     from flexdyn.tmm import _kernel_impl as K
 
+    _refresh_cache(K)
     return K
+
+
+def _members_digest():
+    import hashlib
+    from pathlib import Path
+
+    from flexdyn.tmm import _kernel_members
+
+    return hashlib.sha256(Path(_kernel_members.__file__).read_bytes()).hexdigest()[:20]
+
+
+def _refresh_cache(K):
+    """Drop the cached sweep if :mod:`~flexdyn.tmm._kernel_members` changed since it was
+    compiled.
+
+    numba invalidates a function's on-disk cache when *its own* source file changes; a
+    compiled caller embeds its callees, so the sweep in ``_kernel_impl.py`` would keep
+    running the old members' code after an update that changed only
+    ``_kernel_members.py``. A stamp next to the cache records the members' digest; when it
+    differs (or is missing) every cached function of ``_kernel_impl`` is flushed and
+    recompiled on first use."""
+    from pathlib import Path
+
+    digest = _members_digest()
+    cache = getattr(K._run_chunk, "_cache", None)
+    path = getattr(cache, "cache_path", None)
+    if not path:
+        return
+    stamp = Path(path) / "flexdyn_kernel_members.sha"
+    try:
+        old = stamp.read_text().strip()
+    except OSError:
+        old = None
+    if old == digest:
+        return
+    for f in vars(K).values():
+        c = getattr(f, "_cache", None)
+        if c is not None and hasattr(c, "flush") and getattr(f, "py_func", None) is not None \
+                and f.py_func.__module__ == K.__name__:
+            c.flush()
+    try:
+        Path(path).mkdir(parents=True, exist_ok=True)
+        stamp.write_text(digest + "\n")
+    except OSError:     # a read-only cache: nothing was stale to begin with or cannot be
+        pass
 
 
 def count_batch(plan, omega, *, bound, threads=None):
