@@ -161,8 +161,14 @@ def encode(prog):
             field_params(op, False)
         else:
             raise Unsupported(type(op).__name__)
-    if 3 * len(codes) + 2 > MAXSTEPS:
-        # a step pushes at most three records (a congruence, a release, a Schur step)
+    # records a sweep can push to its error history: a constraint one per row, a release
+    # up to four (a congruence to the full state, then a release, a congruence and a Schur
+    # step), a member or group up to two (a congruence and its step), points none
+    pushes = 1
+    for k, c in enumerate(codes):
+        pushes += {CONSTRAIN: ip[ioff[k]] if c == CONSTRAIN else 0, RELEASE: 4,
+                   GROUP: 2, MEMBER: 2}.get(c, 0)
+    if pushes > MAXSTEPS:
         raise Unsupported("more operations than the error history holds")
     return (np.array(codes, dtype=np.int64), np.array(ioff, dtype=np.int64),
             np.array(foff, dtype=np.int64), np.array(ip, dtype=np.int64),
