@@ -136,6 +136,22 @@ def test_a_changed_members_file_drops_the_cached_sweep(monkeypatch, tmp_path):
     assert flushed == []
 
 
+def test_a_program_longer_than_the_error_history_stays_on_the_numpy_path():
+    """The kernel's error history holds ``MAXSTEPS`` records and it does not check bounds:
+    a program whose records could exceed it (here 2101 ungrouped members, two records
+    each) is refused by ``encode`` (then counted on the numpy path), one that fits is
+    encoded."""
+    from flexdyn.tmm.program import _split_for
+
+    long = Chain([Beam(length=1e-3, EI=1.0, mass_per_length=1.0)] * 2100 +
+                 [Beam(length=1.0, EI=1.0, mass_per_length=1.0)], left="clamped", right="free")
+    with pytest.raises(kernel.Unsupported, match="error history"):
+        kernel.encode(_split_for(long.program, 0.0, 0)[0])
+    short = Chain([Beam(length=1e-3, EI=1.0, mass_per_length=1.0)] * 1000 +
+                  [Beam(length=1.0, EI=1.0, mass_per_length=1.0)], left="clamped", right="free")
+    assert len(kernel.encode(_split_for(short.program, 0.0, 0)[0])[0]) >= 1000
+
+
 def test_kernel_is_opt_in(monkeypatch):
     """Default: never compile unasked (its first compile costs about three CPU minutes)."""
     monkeypatch.delenv("FLEXDYN_KERNEL", raising=False)
