@@ -203,31 +203,24 @@ def sweep(codes, ioff, foff, ip, fp, stop, rows, d, w, bound, Ah, Bh, Eh, dims):
                                    tmp, tmpE)
             if _start(K, G, d, logdet) == 2:
                 # :meth:`Group.apply`: the first group from a pinned or sliding end
-                Daa, EDaa = _daa(T, ET, d, bound)
+                Daa, EDaa = _daa(T, ET, d, bound, W)
                 res8 = _transfer_start(G, T, ET, Daa, EDaa, d, bound, Ah, Bh, Eh, dims)
                 K, G, ns, fwd, since, c_, ok_, r_, l_, s_ = res8
-                s_t, l_t = slogdet(T[:d, d:].copy())
-                count += c_
-                certain = certain and ok_
-                ratio = max(ratio, r_)
-                logdet += l_
-                sign *= s_
-                plog += -l_t
-                psign *= s_t * (-1.0) ** d
-                continue
-            K, G, ns, fwd, since = _try_full(K, G, d, bound, Ah, Bh, Eh, dims, ns, fwd,
-                                            since)
-            if G.shape[1] == d and _is_eye(G):
-                res4 = _riccati(K, T, ET, d, bound, Ah, Bh, Eh, dims, ns, fwd, since, W)
-                K, ns, fwd, since, c_, ok_, r_, l_, s_, pl_, ps_ = res4
+                s_t, l_t = slogdet(T[:d, d:])
+                pl_, ps_ = -l_t, s_t * (-1.0) ** d
             else:
-                D, ED = _stiffness_from_transfer(T, ET, d, bound)
-                Tuf = T[:d, d:].copy()
-                s_t, l_t = slogdet(Tuf)
-                pl_ = -l_t
-                ps_ = s_t * (-1.0) ** d
-                res5 = _member(K, G, D, ED, d, bound, Ah, Bh, Eh, dims, ns, fwd, since)
-                K, G, ns, fwd, since, c_, ok_, r_, l_, s_ = res5
+                K, G, ns, fwd, since = _try_full(K, G, d, bound, Ah, Bh, Eh, dims, ns, fwd,
+                                                since)
+                if G.shape[1] == d and _is_eye(G):
+                    res4 = _riccati(K, T, ET, d, bound, Ah, Bh, Eh, dims, ns, fwd, since, W)
+                    K, ns, fwd, since, c_, ok_, r_, l_, s_, pl_, ps_ = res4
+                else:
+                    D, ED = _stiffness_from_transfer(T, ET, d, bound)
+                    s_t, l_t = slogdet(T[:d, d:])
+                    pl_ = -l_t
+                    ps_ = s_t * (-1.0) ** d
+                    res5 = _member(K, G, D, ED, d, bound, Ah, Bh, Eh, dims, ns, fwd, since)
+                    K, G, ns, fwd, since, c_, ok_, r_, l_, s_ = res5
             count += c_
             certain = certain and ok_
             ratio = max(ratio, r_)
@@ -275,19 +268,33 @@ def _member_phase(ip, fp, io, fo, w):
 
 
 @njit(cache=True)
-def _daa(T, ET, d, bound):
-    """``D_aa = T_uf^-1 T_uu`` and its bound, as in :func:`_riccati`
-    (:func:`flexdyn.tmm.uniform.daa_from_uf`)."""
-    Tuu = T[:d, :d].copy()
-    Tuf = T[:d, d:].copy()
-    X = inv(Tuf)
-    Daa = _mm(X, Tuu)
-    EDaa = np.zeros((d, d))
+def _daa(T, ET, d, bound, W):
+    """``D_aa = T_uf^-1 T_uu`` of a transfer matrix and its bound (zero without ``bound``)
+    -- :func:`flexdyn.tmm.uniform.daa_from_uf` -- in the workspace ``W`` (slots 0, 1, 3-11;
+    ``D_aa`` in slot 1, its bound in slot 3)."""
+    Tuu = T[:d, :d]
+    Tuf = T[:d, d:]
+    X = inv_into(Tuf, W[0, :d, :d])
+    Daa = mm_into(X, Tuu, W[1, :d, :d])
+    EDaa = W[3, :d, :d]
+    for i in range(d):
+        for j in range(d):
+            EDaa[i, j] = 0.0
     if bound:
-        F = ET[:d, d:] + gamma(4 * d) * np.abs(Tuf)
-        aX = np.abs(X)
-        EDaa = 2.0 * (_mm(_mm(aX, F), np.abs(Daa)) + _mm(aX, ET[:d, :d]) +
-                      gamma(d + 1) * _mm(aX, np.abs(Tuu)))
+        g4d = gamma(4 * d)
+        F = W[4, :d, :d]
+        for i in range(d):
+            for j in range(d):
+                F[i, j] = ET[i, d + j] + g4d * abs(Tuf[i, j])
+        aX = abs_into(X, W[5, :d, :d])
+        t2 = mm_into(mm_into(aX, F, W[6, :d, :d]), abs_into(Daa, W[7, :d, :d]),
+                     W[8, :d, :d])
+        t3 = mm_into(aX, ET[:d, :d], W[9, :d, :d])
+        t4 = mm_into(aX, abs_into(Tuu, W[10, :d, :d]), W[11, :d, :d])
+        g1 = gamma(d + 1)
+        for i in range(d):
+            for j in range(d):
+                EDaa[i, j] = 2.0 * (t2[i, j] + t3[i, j] + g1 * t4[i, j])
     return Daa, EDaa
 
 
@@ -644,31 +651,15 @@ def _riccati(K, T, ET, d, bound, Ah, Bh, Eh, dims, ns, fwd, since, W):
     Tuf = T[:d, d:]
     Tfu = T[d:, :d]
     Tff = T[d:, d:]
-    X = inv_into(Tuf, W[0, :d, :d])
-    Daa = mm_into(X, Tuu, W[1, :d, :d])
+    Daa, local = _daa(T, ET, d, bound, W)       # the pivot's local bound: EDaa + g |P|
     P = W[2, :d, :d]
-    local = W[3, :d, :d]
+    g2 = gamma(2)
     for i in range(d):
         for j in range(d):
             P[i, j] = K[i, j] + Daa[i, j]
-            local[i, j] = 0.0
-    g4d = gamma(4 * d)
+            if bound:
+                local[i, j] = local[i, j] + g2 * abs(P[i, j])
     g22 = gamma(2 * d + 2)
-    if bound:
-        F = W[4, :d, :d]
-        for i in range(d):
-            for j in range(d):
-                F[i, j] = ET[i, d + j] + g4d * abs(Tuf[i, j])
-        aX = abs_into(X, W[5, :d, :d])
-        t2 = mm_into(mm_into(aX, F, W[6, :d, :d]), abs_into(Daa, W[7, :d, :d]),
-                      W[8, :d, :d])
-        t3 = mm_into(aX, ET[:d, :d], W[9, :d, :d])
-        t4 = mm_into(aX, abs_into(Tuu, W[10, :d, :d]), W[11, :d, :d])
-        g1 = gamma(d + 1)
-        g2 = gamma(2)
-        for i in range(d):
-            for j in range(d):
-                local[i, j] = 2.0 * (t2[i, j] + t3[i, j] + g1 * t4[i, j]) + g2 * abs(P[i, j])
     neg, ok, r, la, s = _pivot_account_eye(P, local, bound, Ah, Bh, Eh, dims, ns, fwd, W)
     t = mm_into(Tuf, K, W[12, :d, :d])
     M = W[13, :d, :d]
@@ -739,7 +730,7 @@ def _pivot_account_eye(P, local, bound, Ah, Bh, Eh, dims, ns, fwd, W):
     the workspace ``W`` (slots 29-31) with the same arithmetic; a pivot the screen does not
     certify goes through :func:`_pivot_account` itself."""
     m = P.shape[0]
-    if not bound:
+    if not bound:       # (its propagators are not used without a bound)
         return _pivot_account(P, P, P, local, False, Ah, Bh, Eh, dims, ns, fwd)
     eye = W[29, :m, :m]
     for i in range(m):
