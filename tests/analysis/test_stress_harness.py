@@ -267,6 +267,30 @@ def test_a_ground_spring_inside_a_parallel_branch_restrains_the_chain(where):
     assert res is not None and res.rigid_body_modes == 1
 
 
+@pytest.mark.parametrize("left, right", [("pinned", "free"), ("free", "pinned")])
+def test_branches_whose_lengths_add_up_differently_keep_the_rigid_body_mode(left, right):
+    """A pinned-free chain with a parallel element of two two-member branches of equal
+    length: it turns about its pin (one rigid-body mode).
+    The branches' lengths, summed from the chain's start, differ in the last bit
+    (0.569532962166824 + 0.3578112847766043 + 0.0699798487199012 vs + 0.2405578807368595
+    + 0.187233252759646: 1.1e-16), and that bit, taken as a kinematic constraint, removed
+    the mode: no count near zero matched 0 rigid-body modes and the chain was refused
+    (8 of the 67 refusals among 1173 random chains of the slow harness's kind, seed
+    1_399_675_762 among them). Against the independent reference: containment."""
+    L0, a1, a2, c1, c2 = (0.569532962166824, 0.3578112847766043, 0.0699798487199012,
+                          0.2405578807368595, 0.187233252759646)
+    assert (L0 + a1) + a2 != (L0 + c1) + c2            # the case needs the last bit
+    beam = lambda L: Beam(length=L, EI=1.0, mass_per_length=1.0)  # noqa: E731
+    rb = lambda L: ("beam", L, 1.0, 1.0)  # noqa: E731
+    chain = Chain([beam(L0), Parallel(branches=[[beam(a1), beam(a2)], [beam(c1), beam(c2)]]),
+                   beam(0.4)], left=left, right=right)
+    ref = (left, right, [rb(L0), ("parallel", [[rb(a1), rb(a2)], [rb(c1), rb(c2)]]),
+                             rb(0.4)])
+    assert chain.rigid_body_modes() == 1
+    res = check(chain, ref, 4)
+    assert res is not None and res.rigid_body_modes == 1
+
+
 @pytest.mark.parametrize("left", ["sliding", "pinned"])
 @pytest.mark.parametrize("kind", ["timo", "beam"])
 def test_a_short_stiff_member_at_a_sliding_or_pinned_end_keeps_its_digits(left, kind):

@@ -666,6 +666,11 @@ class Uniform(Op):
 
 
 # --------------------------------------------------------------------------- composite
+#: relative difference below which two branches' end motions count as equal (the
+#: tolerance :class:`flexdyn.model.Parallel` accepts their lengths with)
+BRANCH_RTOL = 1e-9
+
+
 @dataclass(frozen=True, eq=False, kw_only=True)
 class Composite(Op):
     """Branches (tuples of operations) joined at both end stations (parallel element).
@@ -727,7 +732,13 @@ class Composite(Op):
     def kinematics(self, kind, X, new_parameter, fix):
         """Every branch carries the start's motion through its own operations (its
         releases add parameters, its ground springs and supports constrain them); the
-        branches' end motions must be equal."""
+        branches' end motions must be equal.
+
+        The branches' maps are compared within the tolerance their lengths are accepted
+        with (:class:`flexdyn.model.Parallel`: equal to 1e-9): lengths summed in another
+        order differ in the last bit, and that difference, taken as a constraint, would
+        remove a rigid-body mode (every constraint row is normalized, so a 1e-16 row
+        weighs as much as a support)."""
         def pad(Y, n):
             if Y.shape[1] == n:
                 return Y
@@ -744,8 +755,13 @@ class Composite(Op):
                 end = Y
             else:
                 n = max(end.shape[1], Y.shape[1])
-                fix(pad(Y, n) - pad(end, n))
-                end = pad(end, n)
+                A, B = pad(Y, n), pad(end, n)
+                diff = A - B
+                mag = np.maximum(np.abs(A), np.abs(B))
+                col = np.max(mag, axis=0, keepdims=True)
+                diff[np.abs(diff) <= BRANCH_RTOL * np.maximum(mag, 1e-6 * col)] = 0.0
+                fix(diff)
+                end = B
             X = pad(X, max(X.shape[1], end.shape[1]))
         return end
 
