@@ -335,16 +335,67 @@ def test_a_search_that_finds_no_certain_count_near_zero_says_so():
                                       "cannot be certified: no count below"), REFUSED[-1]
 
 
-@pytest.mark.parametrize("seed, n, rigid", [(1_375_978_267, 13, 0), (3_103_512_931, 22, 1)])
+@pytest.mark.parametrize("left, rigid", [("clamped", 0), ("pinned", 1)])
+def test_a_short_parallel_element_of_stiff_members_is_certified(left, rigid):
+    """A parallel element of 1e-4 of the chain (stubby Timoshenko members, ``kGA L^2/EI =
+    30``; a point mass and a joint with motor inertia in the second branch) between two
+    beams: in stiffness form its branches' Schur complements cancel (``EI/h^3`` about
+    1e12) and no count near zero was certain -- the chain was refused. By its transfer
+    matrix (:mod:`flexdyn.tmm.short_parallel`) it is certified, containment against the
+    independent reference, enclosures below 1e-6 relative (measured 1.9e-8 clamped, 3.3e-10
+    pinned)."""
+    h = 1e-4
+
+    def timo(L):
+        return (TimoshenkoBeam(length=L, EI=1.0, kGA=30.0 / L**2, mass_per_length=1.0,
+                               rotary_inertia_per_length=1e-9),
+                ("timo", L, 1.0, 30.0 / L**2, 1.0, 1e-9))
+
+    def beam(L):
+        return Beam(length=L, EI=1.0, mass_per_length=1.0), ("beam", L, 1.0, 1.0)
+
+    mass = (PointMass(mass=1e-4, inertia=1e-12), ("mass", 1e-4, 1e-12))
+    joint = (Joint(controller=Controller.pid(kp=5.0), to="link", motor_inertia=1e-3,
+                   gear_ratio=3.0), ("joint", "link", 5.0, 1e-3, 3.0, None))
+    branches = [[timo(0.4 * h), beam(0.6 * h)], [mass, beam(0.5 * h), joint, timo(0.5 * h)]]
+    (a, ra), (b, rb) = beam(0.6), beam(0.4)
+    chain = Chain([a, Parallel(branches=[[e for e, _ in br] for br in branches]), b],
+                  left=left, right="free")
+    ref = (left, "free", [ra, ("parallel", [[r for _, r in br] for br in branches]), rb])
+    res = check(chain, ref, 4)
+    assert res is not None and res.rigid_body_modes == rigid
+    assert res.max_relative_uncertainty < 1e-6
+
+
+#: two chains of the slow harness (shards 0 and 2) whose counts were certain at no
+#: frequency (a parallel element of about 2e-3 of the chain: branch members of 5e-6 to
+#: 1.5e-3 with kGA up to 5e10, condensed in stiffness form); since the short parallel
+#: element enters certified counts by its transfer matrix (:mod:`flexdyn.tmm.short_parallel`)
+#: they are certified
+NOWHERE_CERTAIN = [(1_375_978_267, 13, 0), (3_103_512_931, 22, 1)]
+
+
+@pytest.mark.parametrize("seed, n, rigid", NOWHERE_CERTAIN)
+def test_chains_whose_counts_were_nowhere_certain_are_certified(seed, n, rigid):
+    """Containment against the independent reference, the rigid-body modes from the
+    kinematics."""
+    import random
+
+    chain, ref = build(random.Random(seed), n)
+    assert chain.program.rigid_body_modes() == rigid
+    res = check(chain, ref, 3)
+    assert res is not None and res.rigid_body_modes == rigid
+
+
+@pytest.mark.parametrize("seed, n, rigid", NOWHERE_CERTAIN)
 def test_a_chain_whose_count_is_nowhere_certain_is_refused_after_a_few_counts(seed, n, rigid):
-    """Two chains of the slow harness (shards 0 and 2) whose counts are certain at no
-    frequency: the search for a low bound climbed by factors of four while each count
-    cost more (31 s at 4.5e5 rad/s, where the count was 2167), for hours. Now it stops
-    once the count it cannot certify is past the first few modes: an honest refusal
-    after at most 24 counts (measured 14 for both; 18 for the first since a count at
-    440 rad/s became certain and the search went down again -- the old climb took up to
-    40, each dearer). The reference confirms the modes below the point where it stopped:
-    its determinant changes sign below it."""
+    """The same chains with every count reported uncertain (as they were): the search for
+    a low bound climbed by factors of four while each count cost more (31 s at 4.5e5
+    rad/s, where the count was 2167), for hours. It stops once the count it cannot
+    certify is past the first few modes: an honest refusal after at most 24 counts
+    (measured 14 for both -- the old climb took up to 40, each dearer). The reference
+    confirms the modes below the point where it stopped: its determinant changes sign
+    below it."""
     import random
 
     chain, ref = build(random.Random(seed), n)
@@ -355,7 +406,11 @@ def test_a_chain_whose_count_is_nowhere_certain_is_refused_after_a_few_counts(se
     def counted(self, w, **kw):
         calls.append(w)
         assert len(calls) <= 24, "the low-bound search does not stop"
-        return original(self, w, **kw)
+        out = original(self, w, **kw)
+        if not kw.get("certify"):
+            return out
+        return (out[0], np.zeros_like(out[1])) + tuple(np.full_like(o, np.inf, dtype=float)
+                                                       for o in out[2:])
 
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(type(prog), "count_below", counted)

@@ -48,6 +48,7 @@ from flexdyn.tmm.groups import GroupTransfers
 from flexdyn.tmm.kinds import Kind, kind_of
 from flexdyn.tmm.laplace import Laplace
 from flexdyn.tmm.ops import Uniform
+from flexdyn.tmm.short_parallel import with_short_parallels
 from flexdyn.tmm.small import cmul, inv2, mul
 from flexdyn.tmm.sweep import SweepState
 
@@ -396,11 +397,14 @@ def count_below(prog, omega, *, certify=False, ratio=False, reevaluate=True):
     ok = np.ones(omega.shape, dtype=bool)
     rat = np.zeros(omega.shape)
     lap = Laplace.from_omega(omega)
+    # certified counts take short parallel elements by their transfer matrices, where their
+    # branches' stiffness form would cancel (:mod:`flexdyn.tmm.short_parallel`)
+    base = (with_short_parallels(prog) or prog) if certify else prog
 
-    def run(sub, s2max, idx, level=0):
-        if level >= 2 and _plan_for(prog, s2max, level) == _plan_for(prog, s2max, level - 1):
+    def run(sub, s2max, idx, level=0, p=base):
+        if level >= 2 and _plan_for(p, s2max, level) == _plan_for(p, s2max, level - 1):
             return None         # the same form as the level before (nothing to cut or shift)
-        plan = kernel_plan(prog, s2max, level) if not prog.damped else None
+        plan = kernel_plan(p, s2max, level) if not p.damped else None
         if plan is not None:
             from flexdyn.tmm.kernel import count_batch
 
@@ -412,7 +416,7 @@ def count_below(prog, omega, *, certify=False, ratio=False, reevaluate=True):
             rat[idx] = np.where(good, r, np.inf)
             return good
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            st = _meet(prog, sub, count=True, bound=certify, level=level, s2max=s2max)
+            st = _meet(p, sub, count=True, bound=certify, level=level, s2max=s2max)
         good = np.isfinite(st.logdet)
         out[idx] = st.count
         ok[idx] = st.certain & good
@@ -429,7 +433,7 @@ def count_below(prog, omega, *, certify=False, ratio=False, reevaluate=True):
                 if not redo.size:
                     break
                 old = (out[redo].copy(), rat[redo].copy())
-                _by_band(prog, lap.take(redo),
+                _by_band(base, lap.take(redo),
                          lambda sub2, e2, i2: run(sub2, e2, redo[i2], level=level), level)
                 worse = ~ok[redo] & (rat[redo] > old[1])
                 out[redo[worse]], rat[redo[worse]] = old[0][worse], old[1][worse]
@@ -446,7 +450,7 @@ def count_below(prog, omega, *, certify=False, ratio=False, reevaluate=True):
             out[idx[j]] = st.count
             bad[j] = ~np.isfinite(st.logdet)
 
-    _by_band(prog, lap, band)
+    _by_band(base, lap, band)
     if certify:
         return (out, ok, rat) if ratio else (out, ok)
     return out
@@ -459,9 +463,10 @@ def real_characteristic(prog, omega):
     sg = np.ones(omega.shape)
     la = np.zeros(omega.shape)
     lap = Laplace.from_omega(omega)
+    base = with_short_parallels(prog) or prog
 
     def band(sub, s2max, idx):
-        plan = kernel_plan(prog, s2max, 0) if not prog.damped else None
+        plan = kernel_plan(base, s2max, 0) if not base.damped else None
         if plan is not None:
             from flexdyn.tmm.kernel import count_batch
 
@@ -469,10 +474,10 @@ def real_characteristic(prog, omega):
                 _, _, _, fs, fl = count_batch(plan, sub.s.imag, bound=False)
             sg[idx], la[idx] = fs, fl
             return
-        ph, lg = entire_characteristic(prog, sub, s2max=s2max)
+        ph, lg = entire_characteristic(base, sub, s2max=s2max)
         sg[idx], la[idx] = np.real(ph), lg
 
-    _by_band(prog, lap, band)
+    _by_band(base, lap, band)
     return sg, la
 
 
@@ -486,9 +491,10 @@ def count_and_value(prog, omega):
     sg = np.ones(omega.shape)
     la = np.zeros(omega.shape)
     lap = Laplace.from_omega(omega)
+    base = with_short_parallels(prog) or prog
 
     def band(sub, s2max, idx):
-        plan = kernel_plan(prog, s2max, 0) if not prog.damped else None
+        plan = kernel_plan(base, s2max, 0) if not base.damped else None
         if plan is not None:
             from flexdyn.tmm.kernel import count_batch
 
@@ -497,11 +503,11 @@ def count_and_value(prog, omega):
             cnt[idx], sg[idx], la[idx] = c, fs, fl
             return
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            st = _meet(prog, sub, count=True, s2max=s2max, poles=True)
-            ph, lg = entire_value(st, prog.ops, sub)
+            st = _meet(base, sub, count=True, s2max=s2max, poles=True)
+            ph, lg = entire_value(st, base.ops, sub)
         cnt[idx], sg[idx], la[idx] = st.count, np.real(ph), lg
 
-    _by_band(prog, lap, band)
+    _by_band(base, lap, band)
     bad = ~np.isfinite(la)
     if np.any(bad):
         sg[bad], la[bad] = 0.0, -np.inf

@@ -152,6 +152,13 @@ _C_TABLE = _series_tables()
 def _series_coefficients(sigma0, sigma1):
     """``c0..c3`` of ``exp(A) = c0 I + c1 A + c2 A^2 + c3 A^3`` given ``A^4 = s1 A^2 + s0 I``
     (the 24-term exponential series, evaluated from precomputed polynomial tables)."""
+    P0, P1 = _powers(sigma0, sigma1)
+    c = np.einsum("kij,i...,j...->k...", _C_TABLE, P0, P1)
+    return c[0], c[1], c[2], c[3]
+
+
+def _powers(sigma0, sigma1):
+    """The powers of ``sigma0`` and ``sigma1`` the series tables multiply."""
     s0 = np.asarray(sigma0)
     s1 = np.asarray(sigma1)
     ni, nj = _C_TABLE.shape[1], _C_TABLE.shape[2]
@@ -162,20 +169,23 @@ def _series_coefficients(sigma0, sigma1):
     P1 = np.ones((nj,) + s1.shape, dtype=dt)
     for j in range(1, nj):
         P1[j] = P1[j - 1] * s1
-    c = np.einsum("kij,i...,j...->k...", _C_TABLE, P0, P1)
-    return c[0], c[1], c[2], c[3]
+    return P0, P1
 
 
-def _rows(c0, c1, c2, c3, alpha, beta, phi, sign=1.0):
+def _rows(c0, c1, c2, c3, alpha, beta, phi, sign=1.0, c1_link=None):
     """Entries of ``exp(A~)`` in ``[w, psi, M, V]`` order. ``sign = -1`` gives the values;
-    ``sign = +1`` the magnitudes (every term added, inputs already absolute)."""
+    ``sign = +1`` the magnitudes (every term added, inputs already absolute). ``c0`` enters
+    the diagonal only and ``c1_link`` (default ``c1``) the rigid link's entries ``(w, psi)``
+    and ``(M, V)`` only: with ``c0 - 1`` and ``c1 - 1`` for them the entries are those of
+    ``exp(A~) - L~``, ``L~`` the dimensionless rigid link (:func:`short_excess`)."""
     ap = alpha * phi
     g = sign
+    c1l = c1 if c1_link is None else c1_link
     return (
-        (c0 + c2 * ap, c1 + c3 * (ap + beta), c2, c1 * phi + c3 * (phi * ap + g * 1.0)),
+        (c0 + c2 * ap, c1l + c3 * (ap + beta), c2, c1 * phi + c3 * (phi * ap + g * 1.0)),
         (g * c3 * alpha, c0 + c2 * beta, c1 + c3 * beta, g * c2),
         (g * c2 * alpha, c1 * beta + c3 * (beta * beta + g * alpha), c0 + c2 * beta,
-         g * c1 + g * c3 * (ap + beta)),
+         g * c1l + g * c3 * (ap + beta)),
         (c1 * alpha + c3 * alpha * ap, c2 * alpha, c3 * alpha, c0 + c2 * ap),
     )
 
@@ -202,7 +212,12 @@ def _piece_transfer(alpha, beta, phi, bound=False):
         return T
     aa, ab, af = np.abs(alpha), np.abs(beta), np.abs(phi)
     cm = _series_coefficients(aa * (1.0 + ab * af), ab + aa * af)
-    mag = _rows(*cm, aa, ab, af, sign=1.0)
+    return T, _series_bound(_rows(*cm, aa, ab, af, sign=1.0), aa, ab, af, T.shape)
+
+
+def _series_bound(mag, aa, ab, af, shape):
+    """Entrywise bound ``SAFETY 40 u mag + remainder`` from the entries' magnitudes
+    ``mag`` (``[w, psi, M, V]`` rows) and the pieces' ``|alpha|, |beta|, |phi|``."""
     # remainder of the series: its terms are majorized by the recursion with |sigma|,
     # whose growth rate is the largest root r of k^4 - |s1| k^2 - |s0|; the entries of
     # A~^k (k <= 3) are at most a^3 with a = ||A~||_inf
@@ -210,11 +225,64 @@ def _piece_transfer(alpha, beta, phi, bound=False):
     r = np.sqrt(0.5 * (s1a + np.sqrt(s1a * s1a + 4.0 * s0a)))
     a = np.maximum.reduce([1.0 + af, 1.0 + ab, aa, np.ones_like(aa)])
     rem = 2.0 * np.maximum(r, 1.0) ** 3 * r**_NSERIES / 6.2e23 * a**3
-    E = np.empty(T.shape)
+    E = np.empty(shape)
     for i in range(4):
         for j in range(4):
             E[..., _PERM[i], _PERM[j]] = SAFETY * 40.0 * U * mag[i][j] + rem
-    return T, E
+    return E
+
+
+#: the series tables without the leading ``1`` of ``c0`` and ``c1`` (:func:`short_excess`)
+_C_EXCESS = _C_TABLE.copy()
+_C_EXCESS[0, 0, 0] = 0.0
+_C_EXCESS[1, 0, 0] = 0.0
+
+
+def _excess_coefficients(sigma0, sigma1):
+    """``c0 - 1, c1, c2, c3, c1 - 1`` of the series (the leading ones dropped from the
+    tables, not subtracted)."""
+    P0, P1 = _powers(sigma0, sigma1)
+    c = np.einsum("kij,i...,j...->k...", _C_TABLE, P0, P1)
+    cm = np.einsum("kij,i...,j...->k...", _C_EXCESS[:2], P0, P1)
+    return cm[0], c[1], c[2], c[3], cm[1]
+
+
+def short_excess(*, EI, kGA, mass_term, rhoI_s2, length, bound=False):
+    r"""``T - L(h)`` of one short member (phase at most one, a single series piece), its
+    exact transfer matrix ``T`` less the rigid link ``L(h)`` over its length (``[w, psi,
+    V, M]``, batch ``(n, 4, 4)``), computed without forming ``T``: the entries of ``T``
+    near one or near ``h`` (``c0``, ``c1`` of the series) are summed without their leading
+    term, so the difference keeps its relative accuracy (``T - L`` is ``O(alpha)`` and the
+    static flexibility). For parallel elements of short members
+    (:mod:`flexdyn.tmm.short_parallel`), whose branches must differ by exactly these
+    terms. The bound is that of :func:`_piece_transfer` with the magnitudes of the
+    difference's own terms.
+    """
+    EI = np.asarray(EI)
+    L = float(length)
+    mass_term = np.asarray(mass_term)
+    alpha = mass_term * L**4 / EI
+    beta = np.broadcast_to(np.asarray(rhoI_s2), mass_term.shape) * L**2 / EI
+    kGA = np.asarray(kGA)
+    with np.errstate(all="ignore"):
+        phi = np.where(np.isfinite(kGA), EI / (np.where(np.isfinite(kGA), kGA, 1.0) * L**2),
+                       0.0) * np.ones_like(alpha)
+    alpha, beta, phi = np.broadcast_arrays(alpha, beta, phi)
+    *c, c1m1 = _excess_coefficients(-alpha * (1.0 + beta * phi), beta + alpha * phi)
+    rows = _rows(*c, alpha, beta, phi, sign=-1.0, c1_link=c1m1)
+    D = np.empty(alpha.shape + (4, 4), np.result_type(alpha, beta, phi))
+    for i in range(4):
+        for j in range(4):
+            D[..., _PERM[i], _PERM[j]] = rows[i][j]
+    S = _scale(L, EI, np.ones_like(alpha))
+    D = D * S[..., :, None] / S[..., None, :]
+    if not bound:
+        return D
+    aa, ab, af = np.abs(alpha), np.abs(beta), np.abs(phi)
+    *cm, cm1m1 = _excess_coefficients(aa * (1.0 + ab * af), ab + aa * af)
+    E = _series_bound(_rows(*cm, aa, ab, af, sign=1.0, c1_link=cm1m1), aa, ab, af, D.shape)
+    aS = np.abs(S)
+    return D, E * aS[..., :, None] / aS[..., None, :] + 4.0 * SAFETY * U * np.abs(D)
 
 
 def _scale(h, EI, one):
