@@ -397,9 +397,9 @@ def count_below(prog, omega, *, certify=False, ratio=False, reevaluate=True):
     ok = np.ones(omega.shape, dtype=bool)
     rat = np.zeros(omega.shape)
     lap = Laplace.from_omega(omega)
-    # certified counts take short parallel elements by their transfer matrices, where their
-    # branches' stiffness form would cancel (:mod:`flexdyn.tmm.short_parallel`)
-    base = (with_short_parallels(prog) or prog) if certify else prog
+    # short parallel elements by their transfer matrices, where their branches' stiffness
+    # form would cancel (:mod:`flexdyn.tmm.short_parallel`)
+    base = with_short_parallels(prog) or prog
 
     def run(sub, s2max, idx, level=0, p=base):
         if level >= 2 and _plan_for(p, s2max, level) == _plan_for(p, s2max, level - 1):
@@ -446,7 +446,7 @@ def count_below(prog, omega, *, certify=False, ratio=False, reevaluate=True):
             w = sub.s[j].imag * (1.0 + nudge * np.finfo(float).eps)
             sub2 = Laplace.from_omega(w)
             with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-                st = _meet(prog, sub2, count=True, s2max=s2max)
+                st = _meet(base, sub2, count=True, s2max=s2max)
             out[idx[j]] = st.count
             bad[j] = ~np.isfinite(st.logdet)
 

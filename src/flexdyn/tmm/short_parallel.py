@@ -49,17 +49,20 @@ PHASE = 1.0
 
 
 class ShortParallel(Composite):
-    """A parallel element entered by its transfer matrix where the sweep allows it (a
-    certified count, the state in the station's displacements, every branch operation
-    supported, every member short); elsewhere as :class:`Composite`."""
+    """A parallel element entered by its transfer matrix where the sweep allows it (the
+    real path, the state in the station's displacements or at a pinned or sliding start,
+    every branch operation supported, every member short); elsewhere as
+    :class:`Composite`."""
 
     def apply(self, state, lap):
         if lap.real and not self.damped:
             out = parallel_transfer(self, lap, state.kind, bound=state.bounded,
                                     count=state.count is not None, entire=state.poles)
-            if out is not None and state.try_full():
+            # (the first element from a pinned or sliding end enters like a first member:
+            # :meth:`~flexdyn.tmm.sweep.SweepState.member_transfer_start`)
+            start = out is not None and state.at_boundary_start()
+            if out is not None and (start or state.try_full()):
                 T, ET, Daa, EDaa, J0, ok, entire = out
-                state.add_count(J0, ok)
                 neutral = None
                 if state.poles:
                     # the branches' interiors, eliminated in their own sweeps: their
@@ -68,7 +71,12 @@ class ShortParallel(Composite):
                     state.phase = state.phase * entire[0]
                     state.logdet = state.logdet + entire[1]
                     neutral = (np.ones(lap.n), np.zeros(lap.n))
-                state.member_transfer(T, Daa, ET=ET, EDaa=EDaa, pole_det=neutral)
+                if start:
+                    state.member_transfer_start(T, Daa, ET=ET, EDaa=EDaa, J0=J0, J0_ok=ok,
+                                                pole_det=neutral)
+                else:
+                    state.add_count(J0, ok)
+                    state.member_transfer(T, Daa, ET=ET, EDaa=EDaa, pole_det=neutral)
                 return
         super().apply(state, lap)
 
