@@ -367,6 +367,19 @@ def test_a_short_parallel_element_of_stiff_members_is_certified(left, rigid):
     assert res.max_relative_uncertainty < 1e-6
 
 
+def test_a_short_parallel_element_at_a_sliding_start_is_certified():
+    """A harness chain (seed 1_554_008_032, 15 elements) that begins, at a sliding end, with
+    a parallel element of 2e-4 of the chain (stiff Timoshenko members, joints with motor
+    inertia and a flexible shaft, point masses): refused while the element entered only
+    from the station's full displacements; entered like a first member (its transfer
+    matrix against the motion the end allows) it was certified but 93% wide, because the
+    uncertified counts, still in stiffness form, put the first mode at 1.95 instead of
+    2.05 rad/s. Containment against the reference, enclosure below 1e-6 (measured
+    1.8e-10)."""
+    res = _run(1_554_008_032, 15, 1)
+    assert res is not None and res.max_relative_uncertainty < 1e-6
+
+
 #: two chains of the slow harness (shards 0 and 2) whose counts were certain at no
 #: frequency (a parallel element of about 2e-3 of the chain: branch members of 5e-6 to
 #: 1.5e-3 with kGA up to 5e10, condensed in stiffness form); since the short parallel
