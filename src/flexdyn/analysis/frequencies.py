@@ -238,7 +238,8 @@ def _low_bound(prog, r, certified):
                 f"{above[0]:.3g} rad/s (where it is certainly {above[1] - r} above the {r} "
                 f"rigid-body mode(s)) is certain", status="uncertain-count",
                 advice="check for extremely soft springs, tiny inertias, extreme "
-                       "parameter ratios or very short parallel elements")
+                       "parameter ratios, or very short stiff members (or parallel "
+                       "elements of them) right after a pin or hinge")
     raise NumericalError(
         f"the count near zero frequency does not match the {r} rigid-body mode(s) found "
         "from the kinematics", status="inconsistent-count",
