@@ -401,10 +401,10 @@ def count_below(prog, omega, *, certify=False, ratio=False, reevaluate=True):
     # form would cancel (:mod:`flexdyn.tmm.short_parallel`)
     base = with_short_parallels(prog) or prog
 
-    def run(sub, s2max, idx, level=0, p=base):
-        if level >= 2 and _plan_for(p, s2max, level) == _plan_for(p, s2max, level - 1):
+    def run(sub, s2max, idx, level=0):
+        if level >= 2 and _plan_for(base, s2max, level) == _plan_for(base, s2max, level - 1):
             return None         # the same form as the level before (nothing to cut or shift)
-        plan = kernel_plan(p, s2max, level) if not p.damped else None
+        plan = kernel_plan(base, s2max, level) if not base.damped else None
         if plan is not None:
             from flexdyn.tmm.kernel import count_batch
 
@@ -416,7 +416,7 @@ def count_below(prog, omega, *, certify=False, ratio=False, reevaluate=True):
             rat[idx] = np.where(good, r, np.inf)
             return good
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            st = _meet(p, sub, count=True, bound=certify, level=level, s2max=s2max)
+            st = _meet(base, sub, count=True, bound=certify, level=level, s2max=s2max)
         good = np.isfinite(st.logdet)
         out[idx] = st.count
         ok[idx] = st.certain & good
