@@ -33,6 +33,17 @@ def _link(h):
     return L
 
 
+def _inside(X, E, ref, rtol, k):
+    """Every entry of ``X`` within its bound ``E`` of the reference ``ref(i, j)`` and to
+    ``rtol`` relative."""
+    for i in range(X.shape[0]):
+        for j in range(X.shape[1]):
+            r = ref(i, j)
+            err = abs(mp.mpf(float(X[i, j])) - r)
+            assert err <= E[i, j], (k, i, j, float(err), E[i, j])
+            assert err <= rtol * abs(r) + 1e-300, (k, i, j, float(err / abs(r)))
+
+
 @pytest.mark.parametrize("timoshenko", [False, True])
 @pytest.mark.parametrize("h", [0.3, 1e-3, 1e-5])
 def test_a_short_members_transfer_less_the_rigid_link_keeps_its_relative_accuracy(h, timoshenko):
@@ -50,12 +61,7 @@ def test_a_short_members_transfer_less_the_rigid_link_keeps_its_relative_accurac
         w2 = mp.mpf(float(w)) ** 2
         T = (mp_chain._timo(h, EI, kGA, rhoA, rhoI, w2) if timoshenko else
              mp_chain._eb(h, EI, rhoA, w2)) - _link(mp.mpf(h))
-        for i in range(4):
-            for j in range(4):
-                ref = T[P[i], P[j]]
-                err = abs(mp.mpf(float(D[k, i, j])) - ref)
-                assert err <= E[k, i, j], (k, i, j, float(err), E[k, i, j])
-                assert err <= 1e-14 * abs(ref) + 1e-300, (k, i, j, float(err / abs(ref)))
+        _inside(D[k], E[k], lambda i, j: T[P[i], P[j]], 1e-14, k)
 
 
 def _parallel(h):
@@ -98,14 +104,5 @@ def test_a_short_parallel_elements_transfer_matrix_against_the_reference(h):
             for item in br:
                 Tb = mp_chain._transfer(item, w2)[0] * Tb
             Dref += mp_chain._stiffness(Tb)[0:2, 0:2]
-        for i in range(4):
-            for j in range(4):
-                ref = R[P[i], P[j]]
-                err = abs(mp.mpf(float(T[k, i, j])) - ref)
-                assert err <= ET[k, i, j], (k, i, j, float(err), ET[k, i, j])
-                assert err <= 1e-13 * abs(ref) + 1e-300, (k, i, j, float(err / abs(ref)))
-        for i in range(2):
-            for j in range(2):
-                err = abs(mp.mpf(float(Daa[k, i, j])) - Dref[i, j])
-                assert err <= EDaa[k, i, j], (k, i, j, float(err), EDaa[k, i, j])
-                assert err <= 1e-13 * abs(Dref[i, j]), (k, i, j)
+        _inside(T[k], ET[k], lambda i, j: R[P[i], P[j]], 1e-13, k)
+        _inside(Daa[k], EDaa[k], lambda i, j: Dref[i, j], 1e-13, k)

@@ -55,7 +55,7 @@ class Parallel(Member):
                                      "support the common station; put it outside the "
                                      "parallel element", field="branches")
             lengths.append(sum(el.length for el in b))
-        if max(lengths) - min(lengths) > 1e-9 * max(max(lengths), 1e-300):
+        if max(lengths) - min(lengths) > O.BRANCH_RTOL * max(max(lengths), 1e-300):
             raise ModelError(f"branches have different lengths {lengths}", field="branches")
         object.__setattr__(self, "length", float(lengths[0]))
 
